@@ -7,7 +7,13 @@ Benz & Asphaug (1994) form (physics.md section 2), with sigma = -P I + S:
                           + R_ij f_ij^n) . grad_i W_ij
   d e_i/dt   = (P_i/rho_i^2) sum_j m_j (v_i - v_j) . grad_i W_ij
                + 1/2 sum_j m_j Pi_ij (v_i - v_j) . grad_i W_ij
-               (+ S_i : epsdot_i / rho_i, added per particle by the strength step)
+               + S_i : epsdot_i / rho_i   (with strength)
+
+The stress work S_i : epsdot_i / rho_i uses the uncorrected SPH velocity
+gradient, the one whose pair sum is the work of the momentum equation's
+stress term, so total energy is conserved; the Randles & Libersky correction
+(when on) is applied only to the strain and rotation rates that drive
+Hooke's law.
 
 W_ij = W(r_ij, h_ij), h_ij = (h_i + h_j)/2. Pi_ij is the Monaghan & Gingold
 (1983) artificial viscosity. The loop is a gather over each particle's
@@ -42,7 +48,9 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
     ``grad_corr`` (N,d,d): the Randles & Libersky correction applied to the
     velocity gradient; ``art_stress`` (N,d,d) m^2/s^2 Pa-per-density^2: the
     Monaghan (2000) artificial stress R_i, used with f_ij = W(r)/W(dp).
-    Writes drho kg/m^3/s, dv m/s^2, de J/kg/s (hydro part), mu_max m/s (the
+    Writes drho kg/m^3/s, dv m/s^2, de J/kg/s (with ``stress`` and ``epsdot``
+    including the stress work stress_i : epsdot_i / rho_i from the uncorrected
+    gradient, see the module docstring), mu_max m/s (the
     largest viscous mu_ij of each particle, for the Courant condition) and,
     when given, epsdot and rot (N,d,d) 1/s.
     """
@@ -124,6 +132,14 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
         for d in range(dim):
             dv[i, d] = acc[d]
         if epsdot is not None:
+            if stress is not None:
+                # stress work with the uncorrected gradient: sum_i m_i de_i then cancels the
+                # work of the stress term of the momentum equation (stress is symmetric)
+                work = 0.0
+                for a in range(dim):
+                    for b in range(dim):
+                        work += stress[i, a, b] * gradv[a, b]
+                de[i] += work / rho_i
             if grad_corr is not None:
                 # Randles & Libersky: grad v <- (grad v) L_i
                 tmp = np.zeros((3, 3))
