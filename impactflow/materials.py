@@ -100,6 +100,7 @@ class Material:
     weibull_k: Optional[float] = None
     weibull_m: Optional[float] = None
     sources: Mapping[str, str] = field(default_factory=dict)
+    porosity: Optional[object] = None  # impactflow.porosity.Porosity, None = non-porous
 
     def __post_init__(self):
         if not isinstance(self.eos_params, Mapping):
@@ -120,7 +121,7 @@ class Material:
 
     def __hash__(self):
         return hash((self.name, self.eos, self.rho0, tuple(sorted(self.eos_params.items())),
-                     tuple(getattr(self, f) for f in _OPTIONAL_FIELDS)))
+                     tuple(getattr(self, f) for f in _OPTIONAL_FIELDS), self.porosity))
 
     # -- validation ---------------------------------------------------------
 
@@ -189,6 +190,15 @@ class Material:
         if self.weibull_k is not None:
             self._number("weibull_k", self.weibull_k)
             self._number("weibull_m", self.weibull_m)
+        if self.porosity is not None:
+            from .porosity import Porosity, PorosityError
+            if not isinstance(self.porosity, Porosity):
+                raise self._err(f"porosity must be an impactflow.porosity.Porosity "
+                                f"(got {type(self.porosity).__name__})")
+            try:
+                self.porosity.validate(self.name)
+            except PorosityError as exc:
+                raise MaterialError(str(exc)) from None
         allowed_src = set(self._field_names()) | set(required)
         for key, text in self.sources.items():
             if key not in allowed_src:
@@ -213,6 +223,21 @@ class Material:
     def has_fracture(self):
         """True when both Weibull parameters k and m are given."""
         return self.weibull_k is not None and self.weibull_m is not None
+
+    @property
+    def alpha_0(self):
+        """Initial distention alpha_0 = rho_s0/rho_0 (1 for a non-porous material)."""
+        return 1.0 if self.porosity is None else self.porosity.alpha_0
+
+    @property
+    def has_porosity(self):
+        """True when the material is porous (alpha_0 > 1): the P-alpha model runs."""
+        return self.alpha_0 > 1.0
+
+    @property
+    def bulk_density(self):
+        """Initial bulk density rho_s0/alpha_0 [kg/m^3]."""
+        return self.rho0 / self.alpha_0
 
     @property
     def bulk_modulus(self):
@@ -407,6 +432,7 @@ _ALIASES = {"aluminum": "aluminium", "al": "aluminium", "water_ice": "ice", "wat
 
 def names():
     """Sorted names of the library materials."""
+    _ensure_porous_presets()
     return sorted(_LIBRARY)
 
 
@@ -420,6 +446,8 @@ def get(name):
                             f"allowed names: {', '.join(names())}")
     key = name.strip().lower()
     key = _ALIASES.get(key, key)
+    if key not in _LIBRARY:
+        _ensure_porous_presets()
     if key in _LIBRARY:
         return _LIBRARY[key]
     raise MaterialError(f"unknown material {name!r}{_suggest(key, names())}; "
@@ -460,6 +488,55 @@ def murnaghan(K0, n, rho0, name=None, **strength):
 # ---------------------------------------------------------------------------
 
 
+def porous(matrix, alpha_0, crush=None, evolution="alpha_rho", c_e=None, name=None):
+    """A porous variant of ``matrix`` (a Material or library name) at distention alpha_0.
+
+    crush: an impactflow.porosity.CrushCurve; None takes the crush curve of
+    the porous preset of this matrix (POROUS_PRESETS in impactflow.porosity:
+    porous_aluminium, pumice/porous_basalt, porous_ice), rescaled to alpha_0
+    by its rule.  alpha_0 = 1 returns the matrix itself (the non-porous
+    model, physics.md section 6).  Raises MaterialError naming the key.
+    """
+    from . import porosity as po
+    base = resolve(matrix)
+    if base.porosity is not None:
+        base = dataclasses.replace(base, porosity=None)
+    try:
+        a0 = float(alpha_0)
+    except (TypeError, ValueError):
+        raise MaterialError(f"material {base.name!r}: alpha_0 must be a number (got {alpha_0!r})") from None
+    if not (math.isfinite(a0) and a0 >= 1.0):
+        raise MaterialError(f"material {base.name!r}: alpha_0 must be >= 1 (got {alpha_0!r})")
+    if a0 == 1.0:
+        return base
+    if crush is None:
+        preset = _PRESET_OF_MATRIX.get(base.name)
+        if preset is None:
+            raise MaterialError(f"material {base.name!r}: no crush curve given and no porous preset for "
+                                f"this matrix (presets exist for: {', '.join(sorted(_PRESET_OF_MATRIX))})")
+        poro = po.preset_porosity(preset)
+        if c_e is not None:
+            poro = dataclasses.replace(poro, c_e=float(c_e))
+        poro = dataclasses.replace(poro, evolution=evolution).with_alpha_0(a0)
+    else:
+        poro = po.Porosity(crush=dataclasses.replace(crush, alpha_0=a0), evolution=evolution,
+                           c_e=float(c_e or 0.0), source="user crush curve")
+    return dataclasses.replace(base, porosity=poro, name=name or f"{base.name}(alpha_0={a0:g})")
+
+
+_PRESET_OF_MATRIX = {"aluminium": "porous_aluminium", "basalt": "porous_basalt", "ice": "porous_ice"}
+
+
+def _ensure_porous_presets():
+    """Register the porous presets (lazily: impactflow.porosity imports impactflow.eos,
+    which imports this module)."""
+    if "porous_aluminium" in _LIBRARY:
+        return
+    from . import porosity as po
+    for pname, pre in po.POROUS_PRESETS.items():
+        _register(dataclasses.replace(_LIBRARY[pre["matrix"]], name=pname, porosity=po.preset_porosity(pname)))
+
+
 def describe(material):
     """A human-readable table of every parameter with unit and source."""
     m = resolve(material)
@@ -469,7 +546,8 @@ def describe(material):
     lines = [f"material {m.name!r}  eos: {m.eos}"
              + (f"  ({m.sources['eos']})" if "eos" in m.sources else ""),
              f"  strength: {'yes' if m.has_strength else 'no'}   "
-             f"fracture: {'yes' if m.has_fracture else 'no'}",
+             f"fracture: {'yes' if m.has_fracture else 'no'}   "
+             f"porosity: {'alpha_0 = %g, %s crush curve, %s' % (m.alpha_0, m.porosity.crush.kind, m.porosity.evolution) if m.has_porosity else 'no'}",
              f"  {'parameter':<14} {'value':>12}  {'unit':<7} source"]
     for key, value in rows:
         shown = "-" if value is None else f"{value:.6g}"

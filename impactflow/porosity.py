@@ -950,6 +950,64 @@ def alpha_rho_table(kind, row, eos_kind, eos_params, rho_s0, n=2048):
     return rho_grid, alpha_grid, d_grid
 
 
+EVOLUTIONS = ("alpha_rho", "alpha_P")
+
+
+@dataclass(frozen=True)
+class Porosity:
+    """The porosity of a material: its crush curve (which carries alpha_0),
+    the evolution law and the porous elastic sound speed.
+
+    evolution: 'alpha_rho' (reference eq 3.6, the default: the crush curve is
+    mapped once to alpha(rho) and alpha_dot = dalpha/drho rho_dot) or
+    'alpha_P' (eq 3.7, the full pressure-dependent rate).  c_e [m/s]: porous
+    elastic sound speed (Jutzi et al. 2008), 0 = not given; the engine's
+    signal speed is the matrix c_s(alpha rho, e) (see impactflow.engine.porous),
+    c_e is kept for the 'c_e' precursor of the exact compaction solution and
+    for provenance.  source: citation of the set.
+    """
+
+    crush: CrushCurve
+    evolution: str = "alpha_rho"
+    c_e: float = 0.0
+    source: str = ""
+
+    @property
+    def alpha_0(self):
+        return float(self.crush.alpha_0)
+
+    def validate(self, material_name):
+        """PorosityError naming the material and key on bad values (crush curve included)."""
+        if not isinstance(self.crush, CrushCurve):
+            raise PorosityError(f"material '{material_name}': porosity key 'crush': expected a CrushCurve "
+                                f"(got {type(self.crush).__name__})")
+        self.crush.validate(material_name)
+        if self.evolution not in EVOLUTIONS:
+            raise PorosityError(f"material '{material_name}': porosity key 'evolution': must be one of "
+                                f"{', '.join(EVOLUTIONS)} (got {self.evolution!r})")
+        try:
+            c_e = float(self.c_e)
+        except (TypeError, ValueError):
+            raise PorosityError(f"material '{material_name}': porosity key 'c_e': not a number "
+                                f"({self.c_e!r})") from None
+        if not (math.isfinite(c_e) and c_e >= 0.0):
+            raise PorosityError(f"material '{material_name}': porosity key 'c_e': must be >= 0 m/s "
+                                f"(got {self.c_e!r})")
+        return self
+
+    def with_alpha_0(self, alpha_0):
+        """The same curve and law at another initial distention (rescaled by its rule)."""
+        import dataclasses as _dc
+        return _dc.replace(self, crush=_dc.replace(self.crush, alpha_0=float(alpha_0)))
+
+
+def preset_porosity(name):
+    """The :class:`Porosity` of a POROUS_PRESETS entry."""
+    pre = POROUS_PRESETS[name]
+    return Porosity(crush=pre["crush"], evolution="alpha_rho", c_e=float(pre.get("c_e", 0.0)),
+                    source=pre["source"])
+
+
 # ---------------------------------------------------------------------------
 # presets
 # ---------------------------------------------------------------------------

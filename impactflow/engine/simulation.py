@@ -23,6 +23,7 @@ from . import stepping
 from .kernels import KERNEL_NAMES
 from .neighbours import build_neighbours
 from .rates import gradient_correction, pair_rates, summation_density
+from .porous import PorosityTable, distention_rates, project_distention
 from .solid import artificial_stress, momentum_stress, solid_project, solid_rates
 
 
@@ -65,7 +66,7 @@ class Physics:
     dt_min: float = 0.0
     max_steps: int = 10_000_000
     max_wall_s: float = np.inf
-    # solid mechanics (issue: strength and fracture) hooks
+    # which physics run (physics.md section 9; the scene decides, see Simulation)
     strength: bool = False
     fracture: bool = False
     porosity: bool = False
@@ -149,6 +150,17 @@ class Simulation:
         self.dt_table = np.full((n, stepping.N_CRITERIA), np.inf)
         self.rates = {"x": np.zeros((n, d)), "v": np.zeros((n, d)), "rho": np.zeros(n),
                       "e": np.zeros(n), "h": np.zeros(n)}
+        self.f_porous = None
+        self.porous = bool(physics.porosity) and any(getattr(m, "has_porosity", False) for m in self.mt.materials)
+        if not physics.porosity and any(getattr(m, "has_porosity", False) for m in self.mt.materials):
+            raise ValueError("a material is porous (alpha_0 > 1) but physics.porosity is off: "
+                             + ", ".join(m.name for m in self.mt.materials if getattr(m, "has_porosity", False)))
+        if self.porous:
+            self._setup_porosity(particles)
+        elif particles.alpha is not None:
+            if np.any(particles.alpha != 1.0):
+                raise ValueError("particles carry a distention alpha != 1 but no material is porous")
+            particles.alpha = None  # alpha = 1 everywhere: the non-porous model, no porosity code
         if physics.strength:
             self._setup_strength(particles)
         self.half = particles.copy()
@@ -173,6 +185,14 @@ class Simulation:
         self.fields = [f for f in particles.evolved() if not (self.summation and f == "rho")]
         self.h_max = physics.h_max if physics.h_max is not None else (
             physics.h_max_factor * float(particles.h.max()) if n else np.inf)
+
+    def _setup_porosity(self, p):
+        """Per-material alpha(rho) tables and crush rows; alpha starts at each material's alpha_0."""
+        self.pt = PorosityTable(self.mt.materials, self.mt.eos_kind, self.mt.eos_params)
+        if p.alpha is None:
+            p.alpha = self.pt.alpha_0[p.mat].copy()
+        self.rates["alpha"] = np.zeros(p.n)
+        self.f_porous = np.ones(p.n) if self.ph.strength else None
 
     def _setup_strength(self, p):
         """Allocate the solid-mechanics fields (physics.md section 1) and seed flaws."""
@@ -230,7 +250,7 @@ class Simulation:
                             p.rho, p.e, p.alpha, p.D13, self.P, self.cs)
         r = self.rates
         if ph.strength:
-            momentum_stress(p.S, p.D13, self.Smom)
+            momentum_stress(p.S, p.D13, p.alpha, self.Smom)
             if self.art is not None:
                 artificial_stress(self.P, self.Smom, p.rho, ph.artificial_stress, self.art)
             if self.corr is not None:
@@ -252,10 +272,18 @@ class Simulation:
         else:
             r["h"][:] = 0.0
         r["x"][:] = p.v
+        if self.porous:
+            pt = self.pt
+            distention_rates(p.mat, pt.evolution, pt.alpha_0, pt.crush_kind, pt.crush_rows, pt.tab_start,
+                             pt.rho_grid, pt.alpha_grid, pt.dalpha_grid, self.mt.eos_kind, self.mt.eos_params,
+                             p.rho, p.e, p.alpha, self.P, r["rho"], r["e"], ph.courant, r["alpha"],
+                             self.f_porous, self.dt_table)
         if ph.strength:
-            solid_rates(p.mat, self.mt.mu, self.mt.K, self.mt.Y0, p.rho, p.h, self.P, p.S, self.Smom,
-                        self.epsdot, self.rot, r["e"], r["S"], p.D13, p.n_active, p.flaw_start,
-                        p.flaw_eps, p.n_flaws, r.get("D13"), ph.courant, self.dt_table)
+            alpha_0 = self.pt.alpha_0 if self.porous else None
+            solid_rates(p.mat, self.mt.mu, self.mt.K, self.mt.Y0, p.rho, p.h, self.P, p.S,
+                        self.epsdot, self.rot, r["S"], self.f_porous, p.D13, p.n_active, p.flaw_start,
+                        p.flaw_eps, p.n_flaws, r.get("D13"), p.alpha, r.get("alpha"), alpha_0,
+                        ph.courant, self.dt_table)
         stepping.hydro_timesteps(self.dim, p.h, self.cs, self.mu_max, r["v"], p.e, r["e"], p.rho,
                                  r["rho"], ph.av_alpha, ph.av_beta, ph.courant, self.e_floor,
                                  p.driven, self.dt_table)
@@ -319,8 +347,14 @@ class Simulation:
             stepping.wrap_periodic(p.x, self.box)
         if p.driven is not None:
             stepping.hold_driven(p.driven, self.v_drive, p.v, self.rates["v"])
+        if self.porous:
+            pt = self.pt
+            project_distention(p.mat, pt.evolution, pt.alpha_0, pt.crush_kind, pt.crush_rows, pt.tab_start,
+                               pt.rho_grid, pt.alpha_grid, self.mt.eos_kind, self.mt.eos_params, p.rho, p.e,
+                               p.alpha)
         if self.ph.strength:
-            solid_project(p.mat, self.mt.Y0, self.mt.e_melt, p.e, p.S, p.D13, p.n_active, p.n_flaws)
+            solid_project(p.mat, self.mt.Y0, self.mt.e_melt, p.e, p.S, p.D13, p.n_active, p.n_flaws,
+                          p.alpha, self.pt.alpha_0 if self.porous else None)
 
     def run(self, t_end, callback=None, every=None):
         """Integrate to t_end (s). callback(sim) is called at t = 0, every `every` s and at t_end."""

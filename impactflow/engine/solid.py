@@ -3,14 +3,19 @@
 Composes the pure kernels of `impactflow.strength` and `impactflow.fracture`:
 
 - `momentum_stress`: the deviatoric stress as it enters the momentum
-  equation, (1 - D) S (damage relieves it, Benz & Asphaug 1995);
+  equation, (1 - D) S / alpha (damage relieves it, Benz & Asphaug 1995;
+  porous material carries S/alpha, reference eq 3.13);
 - `artificial_stress`: Monaghan (2000) / Gray, Monaghan & Swift (2001) R_i
   from the principal stresses in tension, -eps sigma'_a / rho^2;
-- `solid_rates`: dS/dt (Hooke + Jaumann), the S : epsdot / rho heating,
-  the active-flaw count and d D^(1/3)/dt, and the stress and damage dt
-  criteria;
+- `solid_rates`: dS/dt (Hooke + Jaumann, times the porous factor f of eq
+  3.12), the active-flaw count and d D^(1/3)/dt (tensile, plus the
+  compaction rate of corrected eq 3.16 for porous material, eq 3.17), and
+  the stress and damage dt criteria;
 - `solid_project`: von Mises radial return with melt softening, and the
   damage cap, after each update.
+
+Porous material: S is the matrix deviatoric stress (yield is that of the
+matrix); see `impactflow.engine.porous`.
 
 Per-material arrays (index = material id): shear modulus mu (Pa), bulk
 modulus K (Pa), yield stress Y0 (Pa), melt energy (J/kg, inf = none).
@@ -20,7 +25,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .. import fracture, strength
+from .. import fracture, porosity, strength
+from .porous import cap_total_damage
 from .stepping import CRIT_DAMAGE, CRIT_STRESS
 
 # X_min of the state-variable dt criteria (Benz & Asphaug 1995): a fraction of
@@ -30,13 +36,15 @@ DAMAGE_FLOOR = 0.1
 
 
 @njit(cache=True, parallel=True)
-def momentum_stress(S, D13, out):
-    """out = (1 - D) S, or S when there is no damage field (Pa)."""
+def momentum_stress(S, D13, alpha, out):
+    """out = (1 - D) S / alpha (Pa); D = 0 without a damage field, alpha = 1 without porosity."""
     n, d, _ = S.shape
     for i in prange(n):
         f = 1.0
         if D13 is not None:
             f = strength.damage_strength_factor(D13[i] * D13[i] * D13[i])
+        if alpha is not None:
+            f /= alpha[i]
         for a in range(d):
             for b in range(d):
                 out[i, a, b] = f * S[i, a, b]
@@ -68,29 +76,38 @@ def artificial_stress(P, Smom, rho, eps, out):
 
 
 @njit(cache=True, parallel=True)
-def solid_rates(mat, mu, K, Y0, rho, h, P, S, Smom, epsdot, rot, de, dS,
-                D13, n_active, flaw_start, flaw_eps, n_flaws, dD13, courant, dt_table):
+def solid_rates(mat, mu, K, Y0, rho, h, P, S, epsdot, rot, dS, f_porous,
+                D13, n_active, flaw_start, flaw_eps, n_flaws, dD13, alpha, dalpha, alpha_0,
+                courant, dt_table):
     """Strength and fracture rates of every particle.
 
-    Writes dS (N,d,d) Pa/s; adds S_mom : epsdot / rho to de (J/kg/s), the
-    work of the stress that enters the momentum equation (so total energy is
-    conserved); with fracture (D13 given) updates n_active (monotone) and
-    writes dD13 (1/s) = n_act c_g / R_s, c_g = 0.4 c_l, R_s = h; fills the
-    stress and damage columns of dt_table.
+    Writes dS (N,d,d) Pa/s, times f_porous (eq 3.12) when given (the
+    S_mom : epsdot / rho heating is added to de by `rates.pair_rates`, from
+    the uncorrected velocity gradient, so that total energy is conserved with
+    the gradient correction on too); with
+    fracture (D13 given) updates n_active (monotone) and writes dD13 (1/s):
+    the tensile rate n_act c_g / R_s (c_g = 0.4 c_l, R_s = h) plus, with
+    porosity (alpha, dalpha and per-material alpha_0 given), the compaction
+    rate of corrected eq 3.16; fills the stress and damage columns of
+    dt_table (the damage criterion sees the tensile rate only: the
+    compaction rate diverges as D -> 0 and is bounded by the distention
+    criterion and the damage cap instead).
     """
     n, d, _ = S.shape
     for i in prange(n):
         k = mat[i]
         strength.deviatoric_stress_rate(S[i], epsdot[i], rot[i], mu[k], dS[i])
-        work = 0.0
+        if f_porous is not None:
+            fi = f_porous[i]
+            for a in range(d):
+                for b in range(d):
+                    dS[i, a, b] *= fi
         s_abs = 0.0
         ds_abs = 0.0
         for a in range(d):
             for b in range(d):
-                work += Smom[i, a, b] * epsdot[i, a, b]
                 s_abs += S[i, a, b] * S[i, a, b]
                 ds_abs += dS[i, a, b] * dS[i, a, b]
-        de[i] += work / rho[i]
         if ds_abs > 0.0:
             floor = STRESS_FLOOR_FRACTION * Y0[k] if Y0[k] > 0.0 else STRESS_FLOOR_FRACTION * mu[k]
             dt_table[i, CRIT_STRESS] = courant * (math.sqrt(s_abs) + floor) / math.sqrt(ds_abs)
@@ -99,8 +116,8 @@ def solid_rates(mat, mu, K, Y0, rho, h, P, S, Smom, epsdot, rot, de, dS,
         if D13 is not None:
             dD13[i] = 0.0
             dt_table[i, CRIT_DAMAGE] = np.inf
+            D = D13[i] * D13[i] * D13[i]
             if n_flaws[i] > 0 and mu[k] > 0.0:
-                D = D13[i] * D13[i] * D13[i]
                 smax = fracture.damaged_max_principal_stress(S[i], P[i], D)
                 E = fracture.young_modulus(K[k], mu[k])
                 eps = fracture.local_strain(smax, D, E)
@@ -110,16 +127,22 @@ def solid_rates(mat, mu, K, Y0, rho, h, P, S, Smom, epsdot, rot, de, dS,
                     cg = fracture.crack_speed(K[k], mu[k], rho[i])
                     dD13[i] = fracture.tensile_damage_rate(n_active[i], cg, h[i])
                     dt_table[i, CRIT_DAMAGE] = fracture.damage_timestep(D13[i], dD13[i], courant, DAMAGE_FLOOR)
+            if alpha is not None:
+                dD13[i] += porosity.compaction_damage_rate(D, dalpha[i], alpha_0[k])
 
 
 @njit(cache=True, parallel=True)
-def solid_project(mat, Y0, e_melt, e, S, D13, n_active, n_flaws):
+def solid_project(mat, Y0, e_melt, e, S, D13, n_active, n_flaws, alpha, alpha_0):
     """After an update: S radially returned onto the von Mises surface with
-    Y = Y0 (1 - e/e_melt); D^(1/3) capped by (n_act/n_i)^(1/3) and 1."""
+    Y = Y0 (1 - e/e_melt); D^(1/3) capped by (n_act/n_i)^(1/3) and 1, or,
+    with porosity (alpha given), by `porous.cap_total_damage`."""
     n = S.shape[0]
     for i in prange(n):
         k = mat[i]
         Y = strength.yield_stress(Y0[k], e[i], e_melt[k])
         strength.radial_return(S[i], Y)
         if D13 is not None:
-            D13[i] = fracture.cap_damage_cbrt(D13[i], n_active[i], n_flaws[i])
+            if alpha is not None:
+                D13[i] = cap_total_damage(D13[i], n_active[i], n_flaws[i], alpha[i], alpha_0[k])
+            else:
+                D13[i] = fracture.cap_damage_cbrt(D13[i], n_active[i], n_flaws[i])

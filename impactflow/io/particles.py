@@ -11,7 +11,7 @@ def particles_dataset(p, P=None, extra=None, attrs=None):
     """Dataset of the particles' state on a ``particle`` dimension.
 
     Variables: x (y, z) m, v_x (v_y, v_z) m s-1, rho kg m-3, e J kg-1, h m,
-    m kg, P Pa when given, plus ``extra`` {name: (array, units, long_name)}
+    m kg, P Pa when given, alpha, damage and S (Pa) when allocated, plus ``extra`` {name: (array, units, long_name)}
     (e.g. S, D, alpha). ``attrs`` values that are not numbers or strings are
     stored as JSON strings.
     """
@@ -27,6 +27,12 @@ def particles_dataset(p, P=None, extra=None, attrs=None):
     dv["material"] = ("particle", p.mat, {"units": "1", "long_name": "material index"})
     if P is not None:
         dv["P"] = ("particle", np.asarray(P), {"units": "Pa", "long_name": "pressure"})
+    if p.alpha is not None:
+        dv["alpha"] = ("particle", p.alpha, {"units": "1", "long_name": "distention rho_s/rho"})
+    if p.D13 is not None:
+        dv["damage"] = ("particle", p.D13 ** 3, {"units": "1", "long_name": "damage D"})
+    if p.S is not None:
+        dv["S"] = (("particle", "row", "col"), p.S, {"units": "Pa", "long_name": "deviatoric stress"})
     for name, (arr, units, long_name) in (extra or {}).items():
         arr = np.asarray(arr)
         dims = ("particle",) + tuple(f"{name}_dim{k}" for k in range(1, arr.ndim))

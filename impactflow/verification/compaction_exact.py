@@ -26,9 +26,13 @@ solution is a steady two-wave structure (Herrmann 1969, section on Hugoniots):
   ``precursor_speed_ce``).
 * compaction shock from state 1 to state 2 (u_2 = u_p): the Rankine-Hugoniot
   jumps of mass, momentum and energy with the porous EOS
-  P = P_s(alpha rho, e)/alpha and alpha = crush(P) (the alpha(P) closure; for
-  the default problem the shock compacts fully, alpha_2 = 1, where the
-  alpha(rho) table gives the same state).
+  P = P_s(alpha rho, e)/alpha and the closure of the engine's law (``law``):
+  'alpha_P', alpha = crush(P), or 'alpha_rho', alpha = alpha(rho) of the
+  quasi-static table (reference eq 3.6, energy neglected in the mapping).
+  For the default problem both compact fully (alpha_2 = 1) and agree; for
+  higher alpha_0 the shock heating makes them differ (alpha(rho) leaves
+  the plateau slightly porous), so the engine is compared with the closure
+  it integrates.
 * if the compaction shock would outrun the precursor (strong piston, or
   alpha_0 -> 1), a single shock from state 0 to state 2 is returned; if
   u_p is at most the particle velocity behind the precursor, only the
@@ -97,6 +101,7 @@ class CompactionSolution:
     c_e: float
     matrix: tuple = field(repr=False)
     crush: tuple = field(repr=False)
+    law: str = "alpha_P"
 
     def profile(self, x, t=None):
         """Exact fields at positions x [m] (material initially in x > 0) and time t.
@@ -147,7 +152,10 @@ class CompactionSolution:
                 "energy": (de - 0.5 * (a.P + b.P) * (1.0 / a.rho - 1.0 / b.rho)) / abs(de),
                 "eos": (_porous_P(self.matrix, b.rho, b.e, b.alpha) - b.P) / abs(b.P),
             }
-            if how == "crush":
+            if how == "crush" and self.law == "alpha_rho":
+                grid = _po.alpha_rho_table(kind, row, self.matrix[0], self.matrix[1], self.matrix[1][0])
+                r["closure"] = (b.alpha - _po.alpha_of_rho(b.rho, grid[0], grid[1])) / b.alpha
+            elif how == "crush":
                 r["closure"] = (b.alpha - _po.crush_alpha(kind, row, b.P)) / b.alpha
             elif how == "fixed_alpha":
                 r["closure"] = (b.alpha - self.alpha0) / self.alpha0
@@ -197,7 +205,7 @@ def _single_root(f, lo, hi, what):
 def _shock_to_velocity(matrix, a, u_b, closure, what):
     """Jump from state a to the state b with velocity u_b (> a.u).
 
-    closure(P_b) -> alpha_b.  Unknown x = 1 - rho_a/rho_b; mass and momentum
+    closure(P_b, rho_b) -> alpha_b.  Unknown x = 1 - rho_a/rho_b; mass and momentum
     give P_b = P_a + rho_a (u_b - u_a)^2/x, energy gives e_b, and the EOS
     residual P_s(alpha_b rho_b, e_b)/alpha_b - P_b is solved for x.
     Returns (lab shock speed U, state b).
@@ -212,13 +220,13 @@ def _shock_to_velocity(matrix, a, u_b, closure, what):
 
     def resid(x):
         P_b, rho_b, e_b = state(x)
-        alpha_b = closure(P_b)
+        alpha_b = closure(P_b, rho_b)
         return (_porous_P(matrix, rho_b, e_b, alpha_b) - P_b) / P_b
 
     x = _single_root(resid, 1e-12, 0.95, what)
     P_b, rho_b, e_b = state(x)
     U = a.u + du / x
-    return U, WaveState(rho_b, P_b, closure(P_b), e_b, u_b)
+    return U, WaveState(rho_b, P_b, closure(P_b, rho_b), e_b, u_b)
 
 
 def _elastic_jump_to_pressure(matrix, a, P_b, alpha, what):
@@ -275,7 +283,7 @@ def default_matrix():
 
 def solve(alpha0=1.275, piston_velocity=458.0, P_e=8.0e7, P_s=7.0e8, matrix=None,
           t_end=3.5e-6, crush=None, precursor="hugoniot", c_e=4110.0, rho_s0=None, e0=0.0,
-          material_name="porous aluminium"):
+          material_name="porous aluminium", law="alpha_P"):
     """Exact solution of the piston-driven compaction wave.
 
     alpha0: initial distention; piston_velocity u_p [m/s] (> 0, into +x);
@@ -288,7 +296,9 @@ def solve(alpha0=1.275, piston_velocity=458.0, P_e=8.0e7, P_s=7.0e8, matrix=None
     crushing, not P_e.  precursor: 'hugoniot' (default, the alpha(rho)
     engine's fixed-alpha branch) or 'c_e' (elastic jump at speed c_e [m/s]).
     rho_s0: matrix reference density (default params[0]); e0: initial
-    specific energy [J/kg].
+    specific energy [J/kg].  law: 'alpha_P' (alpha = crush(P)) or 'alpha_rho'
+    (alpha = alpha(rho) of `impactflow.porosity.alpha_rho_table`), the
+    closure of the compaction jump.
     """
     if matrix is None:
         matrix = default_matrix()
@@ -312,7 +322,13 @@ def solve(alpha0=1.275, piston_velocity=458.0, P_e=8.0e7, P_s=7.0e8, matrix=None
         raise ValueError(f"crush curve starts at alpha = {alpha_el}, not alpha0 = {alpha0}")
     if rho_s0 is None:
         rho_s0 = float(matrix[1][0])
-    closure = lambda P: float(_po.crush_alpha(kind, row, P))  # noqa: E731
+    if law == "alpha_P":
+        closure = lambda P, rho: float(_po.crush_alpha(kind, row, P))  # noqa: E731
+    elif law == "alpha_rho":
+        grid = _po.alpha_rho_table(kind, row, matrix[0], matrix[1], rho_s0)
+        closure = lambda P, rho: float(_po.alpha_of_rho(rho, grid[0], grid[1]))  # noqa: E731
+    else:
+        raise ValueError(f"law must be 'alpha_P' or 'alpha_rho' (got {law!r})")
 
     rho0 = rho_s0 / alpha0
     s0 = WaveState(rho0, _porous_P(matrix, rho0, e0, alpha0), alpha0, e0, 0.0)
@@ -337,11 +353,11 @@ def solve(alpha0=1.275, piston_velocity=458.0, P_e=8.0e7, P_s=7.0e8, matrix=None
     common = dict(piston_velocity=u_p, t_end=float(t_end), precursor_model=precursor, state0=s0,
                   precursor_speed_hugoniot=U_h, precursor_speed_ce=U_c, alpha0=alpha0,
                   c_e=float(c_e) if c_e is not None else math.nan,
-                  matrix=matrix, crush=(kind, row))
+                  matrix=matrix, crush=(kind, row), law=law)
 
     if u_p <= s1.u:  # only the elastic wave
         if precursor == "hugoniot":
-            U, sb = _shock_to_velocity(matrix, s0, u_p, lambda P: alpha0, "elastic wave")
+            U, sb = _shock_to_velocity(matrix, s0, u_p, lambda P, rho: alpha0, "elastic wave")
         else:
             U, sb = _ce_jump(matrix, s0, float(c_e), u_b=u_p, alpha_max=alpha0)
         return CompactionSolution(structure="precursor-only", state1=sb, state2=sb,
