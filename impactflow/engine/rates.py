@@ -7,13 +7,18 @@ Benz & Asphaug (1994) form (physics.md section 2), with sigma = -P I + S:
                           + R_ij f_ij^n) . grad_i W_ij
   d e_i/dt   = (P_i/rho_i^2) sum_j m_j (v_i - v_j) . grad_i W_ij
                + 1/2 sum_j m_j Pi_ij (v_i - v_j) . grad_i W_ij
-               + S_i : epsdot_i / rho_i   (with strength)
+               - 1/2 sum_j m_j f_ij^n (v_i - v_j) . R_ij . grad_i W_ij
+               + (S_i / rho_i^2) : sum_j m_j (v_j - v_i) (x) grad_i W_ij   (with strength)
 
-The stress work S_i : epsdot_i / rho_i uses the uncorrected SPH velocity
-gradient, the one whose pair sum is the work of the momentum equation's
-stress term, so total energy is conserved; the Randles & Libersky correction
-(when on) is applied only to the strain and rotation rates that drive
-Hooke's law.
+R_ij = R_i + R_j is the Monaghan (2000) artificial stress with
+f_ij = W(r_ij)/W(dp); its energy term is the work of its force, with the
+opposite sign, so kinetic + internal energy is conserved with it as without.
+
+The stress work is S_i : epsdot_i / rho_i with the uncorrected velocity
+gradient weighted m_j/rho_i (not m_j/rho_j): that pair sum is exactly the
+work of the momentum equation's S_i/rho_i^2 + S_j/rho_j^2 term, so total
+energy is conserved to round-off; the Randles & Libersky correction (when
+on) is applied only to the strain and rotation rates that drive Hooke's law.
 
 W_ij = W(r_ij, h_ij), h_ij = (h_i + h_j)/2. Pi_ij is the Monaghan & Gingold
 (1983) artificial viscosity. The loop is a gather over each particle's
@@ -48,9 +53,9 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
     ``grad_corr`` (N,d,d): the Randles & Libersky correction applied to the
     velocity gradient; ``art_stress`` (N,d,d) m^2/s^2 Pa-per-density^2: the
     Monaghan (2000) artificial stress R_i, used with f_ij = W(r)/W(dp).
-    Writes drho kg/m^3/s, dv m/s^2, de J/kg/s (with ``stress`` and ``epsdot``
-    including the stress work stress_i : epsdot_i / rho_i from the uncorrected
-    gradient, see the module docstring), mu_max m/s (the
+    Writes drho kg/m^3/s, dv m/s^2, de J/kg/s (with ``stress``, including the
+    stress work and the artificial stress's work, see the module docstring),
+    mu_max m/s (the
     largest viscous mu_ij of each particle, for the Courant condition) and,
     when given, epsdot and rot (N,d,d) 1/s.
     """
@@ -60,6 +65,8 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
         p_rho2_i = P[i] / (rho_i * rho_i)
         drho_i = 0.0
         de_visc_i = 0.0
+        de_art_i = 0.0
+        de_stress_i = 0.0
         mu_max_i = 0.0
         acc = np.zeros(3)
         dxv = np.zeros(3)
@@ -114,12 +121,21 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
                         fn = (w / w0) ** art_stress_n
                 for a in range(dim):
                     s = 0.0
+                    s_art = 0.0
+                    s_i = 0.0
                     for b in range(dim):
                         sab = stress[i, a, b] / rho2_i + stress[j, a, b] / rho2_j
+                        s_i += stress[i, a, b] * grad[b]
                         if art_stress is not None:
-                            sab += fn * (art_stress[i, a, b] + art_stress[j, a, b])
+                            rab = fn * (art_stress[i, a, b] + art_stress[j, a, b])
+                            sab += rab
+                            s_art += rab * grad[b]
                         s += sab * grad[b]
                     acc[a] += m_j * s
+                    # stress work (S_i/rho_i^2) : m_j (v_j - v_i) (x) grad W, the exact partner of
+                    # the momentum term; and the artificial stress's work (antisymmetric pair sum)
+                    de_stress_i -= m_j * dvv[a] * s_i / rho2_i
+                    de_art_i -= 0.5 * m_j * dvv[a] * s_art
             if epsdot is not None:
                 # velocity gradient dv^a/dx^b = sum_j (m_j/rho_j)(v_j^a - v_i^a) d_b W_ij
                 vol_j = m_j / rho_j
@@ -127,19 +143,11 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
                     for b in range(dim):
                         gradv[a, b] -= vol_j * dvv[a] * grad[b]
         drho[i] = drho_i
-        de[i] = p_rho2_i * drho_i + de_visc_i
+        de[i] = p_rho2_i * drho_i + de_visc_i + de_art_i + de_stress_i
         mu_max[i] = mu_max_i
         for d in range(dim):
             dv[i, d] = acc[d]
         if epsdot is not None:
-            if stress is not None:
-                # stress work with the uncorrected gradient: sum_i m_i de_i then cancels the
-                # work of the stress term of the momentum equation (stress is symmetric)
-                work = 0.0
-                for a in range(dim):
-                    for b in range(dim):
-                        work += stress[i, a, b] * gradv[a, b]
-                de[i] += work / rho_i
             if grad_corr is not None:
                 # Randles & Libersky: grad v <- (grad v) L_i
                 tmp = np.zeros((3, 3))

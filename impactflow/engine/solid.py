@@ -56,23 +56,54 @@ def artificial_stress(P, Smom, rho, eps, out):
 
     Principal stresses sigma'_a of sigma = -P I + S (stored block); where
     sigma'_a > 0 (tension), R'_a = -eps sigma'_a / rho^2, else 0; R rotated back.
+    In 1-D and 2-D the eigen-decomposition is in closed form (a LAPACK call
+    per particle costs more than the pair loop at these sizes); 3-D uses eigh.
     """
     n, d, _ = Smom.shape
     for i in prange(n):
-        sig = np.empty((d, d))
-        for a in range(d):
-            for b in range(d):
-                sig[a, b] = Smom[i, a, b]
-            sig[a, a] -= P[i]
-        w, Q = np.linalg.eigh(sig)
-        r2 = rho[i] * rho[i]
-        for a in range(d):
-            for b in range(d):
-                s = 0.0
-                for c in range(d):
-                    if w[c] > 0.0:
-                        s += Q[a, c] * (-eps * w[c] / r2) * Q[b, c]
-                out[i, a, b] = s
+        c = -eps / (rho[i] * rho[i])
+        if d == 1:
+            s = Smom[i, 0, 0] - P[i]
+            out[i, 0, 0] = c * s if s > 0.0 else 0.0
+        elif d == 2:
+            sxx = Smom[i, 0, 0] - P[i]
+            syy = Smom[i, 1, 1] - P[i]
+            sxy = 0.5 * (Smom[i, 0, 1] + Smom[i, 1, 0])
+            mean = 0.5 * (sxx + syy)
+            half = 0.5 * (sxx - syy)
+            rad = math.sqrt(half * half + sxy * sxy)
+            w1 = mean + rad
+            w2 = mean - rad
+            if w2 > 0.0:  # both principal stresses tensile: R = c sigma
+                out[i, 0, 0] = c * sxx
+                out[i, 1, 1] = c * syy
+                out[i, 0, 1] = c * sxy
+                out[i, 1, 0] = c * sxy
+            elif w1 > 0.0:  # one tensile: R = c w1 q1 q1^T, q1 q1^T = (sigma - w2 I)/(w1 - w2)
+                g = c * w1 / (w1 - w2)
+                out[i, 0, 0] = g * (sxx - w2)
+                out[i, 1, 1] = g * (syy - w2)
+                out[i, 0, 1] = g * sxy
+                out[i, 1, 0] = g * sxy
+            else:
+                out[i, 0, 0] = 0.0
+                out[i, 1, 1] = 0.0
+                out[i, 0, 1] = 0.0
+                out[i, 1, 0] = 0.0
+        else:
+            sig = np.empty((d, d))
+            for a in range(d):
+                for b in range(d):
+                    sig[a, b] = Smom[i, a, b]
+                sig[a, a] -= P[i]
+            w, Q = np.linalg.eigh(sig)
+            for a in range(d):
+                for b in range(d):
+                    s = 0.0
+                    for k in range(d):
+                        if w[k] > 0.0:
+                            s += Q[a, k] * (c * w[k]) * Q[b, k]
+                    out[i, a, b] = s
 
 
 @njit(cache=True, parallel=True)
