@@ -1,8 +1,10 @@
 """`impactflow bench`: throughput of the engine on a 3-D problem.
 
 A jittered cubic lattice of N particles in a unit cube (open boundaries):
-uniform ideal gas with small random velocities (hydro), or basalt with
-strength and fracture shaken by random velocities (solid); smoothing
+uniform ideal gas with small random velocities (hydro), basalt with
+strength and fracture shaken by random velocities (solid), or porous basalt
+(alpha_0 = 1.5) with strength, fracture and the P-alpha model crushed by a
+converging velocity field (porous); smoothing
 length set for a mean of K neighbours within the 2h support. The first step
 (JIT compile, or numba's on-disk cache load) is timed apart as compile_s.
 Figures: particle-updates per second (N x steps / wall), pair interactions
@@ -15,6 +17,9 @@ import math
 import time
 
 import numpy as np
+
+
+BENCH_PHYSICS = ("hydro", "solid", "porous")
 
 
 def bench_particles(n, neighbours, seed=0):
@@ -49,7 +54,15 @@ def build_case(physics, n, neighbours, seed=0):
         v = rng.normal(0.0, 1.0, x.shape)
         p = Particles.create(x, v, basalt.rho0 * dx ** 3, basalt.rho0, 0.0, h)
         return Simulation(p, [basalt], Physics(dim=3, evolve_h=False, strength=True, fracture=True))
-    raise ValueError(f"bench physics '{physics}' is not available yet; allowed: hydro, solid")
+    if physics == "porous":
+        # a 1 m porous-basalt cube (alpha_0 = 1.5, strength, fracture, P-alpha) crushed by
+        # a converging velocity field (200 m/s at the faces: P ~ 1 GPa, above the crush onset P_e)
+        from .materials import get
+        mat = get("porous_basalt")
+        v = -400.0 * (x - 0.5) + rng.normal(0.0, 1.0, x.shape)
+        p = Particles.create(x, v, mat.bulk_density * dx ** 3, mat.bulk_density, 0.0, h)
+        return Simulation(p, [mat], Physics(dim=3, evolve_h=False, strength=True, fracture=True, porosity=True))
+    raise ValueError(f"bench physics '{physics}' is not available; allowed: {', '.join(BENCH_PHYSICS)}")
 
 
 def run_bench(physics, n, neighbours, steps, echo=print):

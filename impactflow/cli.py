@@ -71,7 +71,7 @@ def materials(name):
 
 
 @main.command()
-@click.option("--physics", type=click.Choice(["hydro", "solid"]), default="hydro", show_default=True)
+@click.option("--physics", type=click.Choice(["hydro", "solid", "porous"]), default="hydro", show_default=True)
 @click.option("--particles", type=int, default=100_000, show_default=True, help="Particle count N.")
 @click.option("--neighbours", type=int, default=60, show_default=True, help="Mean neighbour count K.")
 @click.option("--steps", type=int, default=10, show_default=True, help="Timed steps.")
