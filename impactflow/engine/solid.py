@@ -29,9 +29,12 @@ from .. import fracture, porosity, strength
 from .porous import cap_total_damage
 from .stepping import CRIT_DAMAGE, CRIT_STRESS
 
-# X_min of the state-variable dt criteria (Benz & Asphaug 1995): a fraction of
-# the yield stress for S, and of D^(1/3) for damage
-STRESS_FLOOR_FRACTION = 1e-2
+# X_min of the state-variable dt criteria (Benz & Asphaug 1995): the yield
+# stress for S (S may change by about C Y per step: with X_min = 1e-2 Y the
+# criterion held hypervelocity impacts to 1e-3 of the Courant step while
+# radial return capped S anyway), and of D^(1/3) for damage. Fully damaged
+# particles carry no stress and do not limit the step through S.
+STRESS_FLOOR_FRACTION = 1.0
 DAMAGE_FLOOR = 0.1
 
 
@@ -139,7 +142,7 @@ def solid_rates(mat, mu, K, Y0, rho, h, P, S, epsdot, rot, dS, f_porous,
             for b in range(d):
                 s_abs += S[i, a, b] * S[i, a, b]
                 ds_abs += dS[i, a, b] * dS[i, a, b]
-        if ds_abs > 0.0:
+        if ds_abs > 0.0 and not (D13 is not None and D13[i] >= 1.0):
             floor = STRESS_FLOOR_FRACTION * Y0[k] if Y0[k] > 0.0 else STRESS_FLOOR_FRACTION * mu[k]
             dt_table[i, CRIT_STRESS] = courant * (math.sqrt(s_abs) + floor) / math.sqrt(ds_abs)
         else:
