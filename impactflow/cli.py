@@ -20,8 +20,10 @@ class UsageFailure(click.ClickException):
 
 def _user_errors():
     from .materials import MaterialError
+    from .run import RunError
+    from .scene import SceneError
     from .verification.registry import VerificationError
-    return (MaterialError, VerificationError)
+    return (MaterialError, VerificationError, SceneError, RunError)
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
@@ -85,6 +87,47 @@ def bench(physics, particles, neighbours, steps):
     except ValueError as exc:
         raise UsageFailure(str(exc)) from None
     click.echo(line)
+
+
+@main.command("run")
+@click.argument("scene_file", type=click.Path(dir_okay=False))
+@click.option("--output", "output", type=click.Path(file_okay=False), required=True,
+              help="Output folder (summary.nc, log.txt, restart.npz, snapshots/).")
+@click.option("--set", "overrides", multiple=True, metavar="TABLE.KEY=VALUE",
+              help="Override a scene key, e.g. --set target.alpha0=1.5 (repeatable).")
+@click.option("--restart", is_flag=True, help="Continue the run in --output from its last output.")
+@click.option("--keys", is_flag=True, help="List every scene key with unit, default and allowed values, and exit.")
+def run_cmd(scene_file, output, overrides, restart, keys):
+    """Run the impact scene SCENE_FILE (TOML) and write its diagnostics to --output."""
+    from .scene import describe_schema, load_scene
+    if keys:
+        click.echo(describe_schema())
+        return
+    from .engine.simulation import SimulationError
+    from .run import run_scene
+    try:
+        scene = load_scene(scene_file, overrides)
+    except _user_errors() as exc:
+        raise UsageFailure(str(exc)) from None
+
+    def echo(line, live=False):
+        if live and sys.stderr.isatty():
+            click.echo("\r" + line + "   ", nl=False, err=True)
+        else:
+            click.echo(line, err=live)
+
+    try:
+        ds = run_scene(scene, output, restart=restart, echo=echo)
+    except _user_errors() as exc:
+        raise UsageFailure(str(exc)) from None
+    except SimulationError as exc:
+        click.echo(f"impactflow: run stopped: {exc}", err=True)
+        sys.exit(3)
+    b = ds["beta"].values
+    click.echo(f"run {scene_file} t_end={float(ds.time[-1]):.4g} s steps={ds.attrs['steps']} "
+               f"beta={b[-1]:.4f} ejecta_mass={float(ds['ejecta_mass'][-1]):.4g} kg "
+               f"crater_depth={float(ds['crater_depth'][-1]):.3g} m energy_error={float(ds['energy_error'][-1]):.2e} "
+               f"wall_s={ds.attrs['wall_time_s']:.1f}")
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -356,8 +356,9 @@ class Simulation:
             solid_project(p.mat, self.mt.Y0, self.mt.e_melt, p.e, p.S, p.D13, p.n_active, p.n_flaws,
                           p.alpha, self.pt.alpha_0 if self.porous else None)
 
-    def run(self, t_end, callback=None, every=None):
-        """Integrate to t_end (s). callback(sim) is called at t = 0, every `every` s and at t_end."""
+    def run(self, t_end, callback=None, every=None, on_step=None):
+        """Integrate to t_end (s). callback(sim) is called at t = 0, every `every` s and at t_end;
+        on_step(sim, record) after every step (progress reporting)."""
         t0 = time.perf_counter()
         next_out = self.time + every if every else np.inf
         last_cb = self.time
@@ -374,7 +375,9 @@ class Simulation:
                     f"wall-clock cap max_wall_s = {self.ph.max_wall_s:.0f} s reached at step "
                     f"{self.stats.steps}, t = {self.time:.6g} s of {t_end:.6g} s")
             target = min(t_end, next_out)
-            self.step(dt_max=target - self.time)
+            rec = self.step(dt_max=target - self.time)
+            if on_step is not None:
+                on_step(self, rec)
             if callback is not None and self.time >= next_out - eps:
                 self.refresh()
                 callback(self)

@@ -1,0 +1,272 @@
+"""`impactflow run SCENE.toml --output DIR`: one impact, its diagnostics, restartable.
+
+Writes into DIR:
+
+- ``summary.nc``: the diagnostics on a ``time`` dimension (and M(>v) on
+  ``ejecta_velocity``), rewritten atomically at every output, so a killed
+  run keeps everything up to its last output;
+- ``restart.npz``: the complete state at the last output (particles, flaws,
+  the last rates and dt table, the integrator's counters, the diagnostics so
+  far); ``--restart`` continues from it and reproduces the uninterrupted run
+  exactly (same thread count);
+- ``log.txt``: the active physics and why the others are off, the resolved
+  scene, progress lines and the final figures;
+- ``snapshots/snap_NNNN.nc`` every ``run.snapshot_every`` outputs,
+  decimated by ``run.snapshot_stride`` (plain xarray can read them).
+
+Output times are k * output_every (k = 1, 2, ...), computed by
+multiplication so that a restarted run steps to the same targets.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from . import __version__
+from . import diagnostics as dg
+from .engine.particles import Particles
+from .engine.simulation import RunStats, Simulation
+from .io.particles import clean_attrs, particles_dataset, write_netcdf
+from .scene_setup import PROJECTILE, TARGET, build
+
+SUMMARY_VARIABLES = {
+    "beta": ("1", "momentum transfer efficiency 1 + p_ej,z / p_proj,n (surface normal)"),
+    "beta_along_impact": ("1", "momentum transfer efficiency along the incoming direction"),
+    "ejecta_mass": ("kg", "mass with v_z >= escape velocity (2-D: kg per m of depth)"),
+    "ejecta_mass_cumulative": ("kg", "cumulative ejecta mass M(>v): mass with v_z >= ejecta_velocity"),
+    "crater_depth": ("m", "crater depth below the original surface"),
+    "crater_radius": ("m", "crater radius at the original surface level"),
+    "mass_error": ("1", "relative error of the total mass"),
+    "momentum_error": ("1", "relative error of the total momentum (vector norm over |p_0|)"),
+    "energy_error": ("1", "relative error of the total (kinetic + internal) energy"),
+}
+
+
+class RunError(RuntimeError):
+    """A run that cannot start or continue (bad output folder, mismatched restart)."""
+
+
+def git_revision():
+    try:
+        out = subprocess.run(["git", "rev-parse", "HEAD"], cwd=Path(__file__).parent, capture_output=True,
+                             text=True, timeout=5)
+        return out.stdout.strip() if out.returncode == 0 else "unknown"
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def _threads():
+    import numba
+    return int(numba.get_num_threads())
+
+
+class Recorder:
+    """Diagnostics time series of one run."""
+
+    def __init__(self, setup, v_esc, totals0):
+        self.setup = setup
+        self.v_esc = v_esc
+        self.totals0 = totals0
+        self.rows = {k: [] for k in SUMMARY_VARIABLES if k != "ejecta_mass_cumulative"}
+        self.cumulative = []
+        self.time = []
+
+    def record(self, sim):
+        p, st = sim.p, self.setup
+        beta, beta_u = dg.momentum_transfer(p.m, p.v, self.v_esc, st.projectile_mass * np.linalg.norm(st.impact_velocity),
+                                            st.direction)
+        depth, radius = dg.crater(p.x, p.v, p.mat == TARGET, self.v_esc, st.spacing, st.impact_point)
+        mass_e, mom_e, en_e = dg.conservation_errors(self.totals0, sim.totals())
+        vals = dict(beta=beta, beta_along_impact=beta_u, ejecta_mass=dg.ejecta_mass(p.m, p.v, self.v_esc),
+                    crater_depth=depth, crater_radius=radius, mass_error=mass_e, momentum_error=mom_e,
+                    energy_error=en_e)
+        for k, v in vals.items():
+            self.rows[k].append(float(v))
+        self.cumulative.append(dg.cumulative_ejecta_mass(p.m, p.v))
+        self.time.append(float(sim.time))
+        return vals
+
+    def state(self):
+        return dict(time=np.array(self.time), cumulative=np.array(self.cumulative).reshape(len(self.time), -1),
+                    **{k: np.array(v) for k, v in self.rows.items()})
+
+    def restore(self, arrays):
+        self.time = list(arrays["time"])
+        self.cumulative = list(arrays["cumulative"])
+        for k in self.rows:
+            self.rows[k] = list(arrays[k])
+
+    def dataset(self, attrs):
+        grid = dg.EJECTA_VELOCITY_GRID
+        dv = {}
+        for k, (units, long_name) in SUMMARY_VARIABLES.items():
+            if k == "ejecta_mass_cumulative":
+                dv[k] = (("time", "ejecta_velocity"), np.array(self.cumulative).reshape(len(self.time), grid.size),
+                         {"units": units, "long_name": long_name})
+            else:
+                dv[k] = ("time", np.array(self.rows[k]), {"units": units, "long_name": long_name})
+        ds = xr.Dataset(dv, coords={
+            "time": ("time", np.array(self.time), {"units": "s", "long_name": "simulated time"}),
+            "ejecta_velocity": ("ejecta_velocity", grid, {"units": "m s-1", "long_name": "ejecta velocity threshold v_z"}),
+        })
+        ds.attrs.update(clean_attrs(attrs))
+        return ds
+
+
+_STATE_FIELDS = ("x", "v", "m", "rho", "e", "h", "mat", "S", "D13", "alpha", "n_active", "n_flaws",
+                 "flaw_start", "flaw_eps", "driven")
+
+
+def _save_restart(path, sim, rec, k_out, wall_s, scene):
+    arrays = {}
+    for f in _STATE_FIELDS:
+        a = getattr(sim.p, f)
+        if a is not None:
+            arrays[f"p_{f}"] = a
+    arrays["p_x0"] = sim.p.extra["x0"]
+    for k, a in sim.rates.items():
+        arrays[f"rate_{k}"] = a
+    arrays["dt_table"] = sim.dt_table
+    for k, a in rec.state().items():
+        arrays[f"rec_{k}"] = a
+    meta = dict(time=sim.time, dt=sim.dt, steps=sim.stats.steps, pairs=sim.stats.pairs,
+                limiting=sim.stats.limiting, k_out=k_out, wall_s=wall_s, e_floor=sim.e_floor,
+                totals0=[rec.totals0[0], list(map(float, rec.totals0[1])), rec.totals0[2]],
+                scene=scene, have_rates=sim._have_rates)
+    arrays["meta"] = np.array(json.dumps(meta))
+    tmp = path.with_name(path.name + ".tmp.npz")
+    np.savez(tmp, **arrays)
+    os.replace(tmp, path)
+
+
+def _load_restart(path):
+    with np.load(path, allow_pickle=False) as f:
+        return {k: f[k] for k in f.files}
+
+
+def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0):
+    """Run a validated scene (impactflow.scene.load_scene) into outdir; returns the summary Dataset."""
+    outdir = Path(outdir)
+    restart_file = outdir / "restart.npz"
+    if restart:
+        if not restart_file.is_file():
+            raise RunError(f"--restart: {restart_file} not found (nothing to continue)")
+    elif outdir.exists() and any(outdir.iterdir()):
+        raise RunError(f"output folder {outdir} exists and is not empty; use --restart to continue it "
+                       f"or choose another --output")
+    setup = build(scene)
+    p = setup.particles
+    saved = None
+    if restart:
+        saved = _load_restart(restart_file)
+        meta = json.loads(str(saved["meta"]))
+        if meta["scene"] != scene:
+            raise RunError(f"--restart: the scene differs from the one {outdir} was started with")
+        for f in _STATE_FIELDS:
+            key = f"p_{f}"
+            setattr(p, f, saved[key].copy() if key in saved else None)
+        p.extra["x0"] = saved["p_x0"].copy()
+        setup.physics.e_floor = meta["e_floor"]
+    outdir.mkdir(parents=True, exist_ok=True)
+    log = open(outdir / "log.txt", "a")
+
+    def say(line, live=False):
+        log.write(line + "\n")
+        log.flush()
+        if echo is not None:
+            echo(line, live)
+
+    sim = Simulation(p, setup.materials, setup.physics)
+    run = scene["run"]
+    v_esc, every, t_end = run["escape_velocity"], run["output_every"], run["end_time"]
+    n_out = int(math.floor(t_end / every * (1 + 1e-12)))
+    out_times = [every * k for k in range(1, n_out + 1)]
+    if out_times[-1] < t_end * (1 - 1e-12):
+        out_times.append(t_end)
+    if restart:
+        for k, a in sim.rates.items():
+            a[...] = saved[f"rate_{k}"]
+        sim.dt_table[...] = saved["dt_table"]
+        sim._have_rates = meta["have_rates"]
+        sim.time, sim.dt = meta["time"], meta["dt"]
+        sim.stats = RunStats(steps=meta["steps"], pairs=meta["pairs"], limiting=dict(meta["limiting"]))
+        t0 = meta["totals0"]
+        rec = Recorder(setup, v_esc, (t0[0], np.array(t0[1]), t0[2]))
+        rec.restore({k[4:]: saved[k] for k in saved if k.startswith("rec_")})
+        k_start, wall_before = meta["k_out"], meta["wall_s"]
+        say(f"# restart from t = {sim.time:.6g} s (output {k_start} of {len(out_times)}, step {sim.stats.steps})")
+    else:
+        say(f"# impactflow {__version__} (git {git_revision()}), {_threads()} threads")
+        for r in setup.reasons:
+            say(f"# {r}")
+        say(f"# particles: {int(np.sum(p.mat == TARGET))} target + {int(np.sum(p.mat == PROJECTILE))} projectile, "
+            f"spacing {setup.spacing:.4g} m (projectile {setup.projectile_spacing:.4g} m), "
+            f"projectile mass {setup.projectile_mass:.4g} kg, radius {setup.projectile_radius:.4g} m")
+        say("# scene " + json.dumps(scene, sort_keys=True))
+        rec = Recorder(setup, v_esc, sim.totals())
+        rec.record(sim)
+        k_start, wall_before = 0, 0.0
+    t_wall0 = time.perf_counter()
+    last_print = [time.perf_counter()]
+
+    def on_step(s, r):
+        now = time.perf_counter()
+        if now - last_print[0] >= progress_every_s:
+            last_print[0] = now
+            elapsed = wall_before + now - t_wall0
+            frac = s.time / t_end
+            eta = elapsed * (1 - frac) / frac if frac > 0 else math.inf
+            say(f"t = {s.time:.4e} s  step {s.stats.steps}  dt = {r.dt:.3e} s ({r.criterion})  "
+                f"{100 * frac:5.1f} %  ETA {eta:.0f} s", live=True)
+
+    attrs_base = dict(impactflow_version=__version__, git_revision=git_revision(), scene=scene, seed=run["seed"],
+                      threads=_threads(), physics_active=setup.reasons, particles=p.n,
+                      projectile_mass=setup.projectile_mass, projectile_mass_units="kg",
+                      impact_speed=float(np.linalg.norm(setup.impact_velocity)), impact_speed_units="m s-1",
+                      escape_velocity=v_esc, escape_velocity_units="m s-1", spacing=setup.spacing,
+                      spacing_units="m", dimension=setup.physics.dim)
+    provenance = dict(version=__version__, git_revision=attrs_base["git_revision"], scene=scene,
+                      seed=run["seed"], threads=attrs_base["threads"])
+    attrs_base["provenance"] = provenance
+
+    def write(k):
+        wall = wall_before + time.perf_counter() - t_wall0
+        attrs = dict(attrs_base, wall_time_s=wall, steps=sim.stats.steps, limiting_criteria=sim.stats.limiting,
+                     outputs_done=k, complete=int(k == len(out_times)))
+        write_netcdf(rec.dataset(attrs), outdir / "summary.nc")
+        _save_restart(restart_file, sim, rec, k, wall, scene)
+        se = run["snapshot_every"]
+        if se and k % se == 0:
+            stride = run["snapshot_stride"]
+            sl = slice(None, None, stride)
+            sub = Particles(x=p.x[sl], v=p.v[sl], m=p.m[sl], rho=p.rho[sl], e=p.e[sl], h=p.h[sl], mat=p.mat[sl],
+                            S=None if p.S is None else p.S[sl], D13=None if p.D13 is None else p.D13[sl],
+                            alpha=None if p.alpha is None else p.alpha[sl])
+            (outdir / "snapshots").mkdir(exist_ok=True)
+            write_netcdf(particles_dataset(sub, sim.P[sl], attrs=dict(time=sim.time, stride=stride)),
+                         outdir / "snapshots" / f"snap_{k:04d}.nc")
+        return wall
+
+    if not restart:
+        write(0)
+    try:
+        for k in range(k_start, len(out_times)):
+            sim.run(out_times[k], on_step=on_step)
+            vals = rec.record(sim)
+            wall = write(k + 1)
+            say(f"output {k + 1}/{len(out_times)} t = {sim.time:.4e} s step {sim.stats.steps} "
+                f"beta = {vals['beta']:.4f} ejecta = {vals['ejecta_mass']:.4g} kg "
+                f"crater depth = {vals['crater_depth']:.3g} m energy error = {vals['energy_error']:.2e} "
+                f"wall {wall:.1f} s")
+    finally:
+        log.close()
+    return rec.dataset(dict(attrs_base, wall_time_s=wall_before + time.perf_counter() - t_wall0,
+                            steps=sim.stats.steps))

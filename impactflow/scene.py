@@ -1,0 +1,278 @@
+"""Impact scene files (TOML): the schema, defaults, units and validation.
+
+A scene is a projectile into a target (physics.md section 8: the target's
+flat free surface is z = 0, its normal +z; the projectile arrives at angle
+theta from the horizontal, moving along +x and down).  Every key, its unit,
+its default and its allowed values are in `SCHEMA`; `impactflow run --help`
+and `describe_schema()` print them.  `load_scene` reads a file, applies
+``--set table.key=value`` overrides and checks everything before any
+compute; errors are `SceneError` with the file, the dotted key path, the
+allowed values and a "did you mean".
+
+Units: SI (m, kg, s, kg/m^3, m/s); angles in degrees from the horizontal.
+"""
+from __future__ import annotations
+
+import copy
+import difflib
+import json
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+
+class SceneError(ValueError):
+    """Bad scene input: the message names the file, the dotted key and the allowed values."""
+
+
+@dataclass(frozen=True)
+class Key:
+    kind: type            # float, int, str, bool, list
+    default: object       # None: required or "derived" (see doc)
+    unit: str
+    doc: str
+    choices: tuple = ()
+    check: str = ""       # "positive", "nonnegative", ">=1", "angle"
+
+
+SCHEMA = {
+    "target": {
+        "shape": Key(str, "half-sphere", "-", "target geometry; its top surface is z = 0",
+                     ("half-sphere", "sphere", "box")),
+        "radius": Key(float, 20.0, "m", "radius of a half-sphere or sphere", check="positive"),
+        "size": Key(list, [40.0, 40.0, 20.0], "m", "box edge lengths [x, y, z] (2-D: [x, z])"),
+        "material": Key(str, "basalt", "-", "matrix material (`impactflow materials` lists them)"),
+        "alpha0": Key(float, 1.0, "-", "initial distention rho_s/rho (1 = non-porous)", check=">=1"),
+        "crush_curve": Key(str, "preset", "-",
+                           "crush curve: 'preset' (the material's porous preset), 'quadratic', 'steep', "
+                           "or a CSV file of (P [Pa], alpha)"),
+        "P_e": Key(float, None, "Pa", "crush-curve elastic limit (quadratic/steep; default: the preset's)"),
+        "P_s": Key(float, None, "Pa", "full-compaction pressure (quadratic/steep; default: the preset's)"),
+        "P_t": Key(float, None, "Pa", "steep curve transition pressure"),
+        "alpha_t": Key(float, None, "-", "steep curve transition distention"),
+        "n1": Key(float, None, "-", "steep curve exponent 1"),
+        "n2": Key(float, None, "-", "steep curve exponent 2"),
+        "distention_law": Key(str, "alpha_rho", "-", "alpha evolution: reference eq 3.6 or 3.7",
+                              ("alpha_rho", "alpha_P")),
+        "strength": Key(bool, True, "-", "false: the target is strengthless (no shear strength, no fracture)"),
+    },
+    "projectile": {
+        "material": Key(str, "aluminium", "-", "projectile material"),
+        "mass": Key(float, None, "kg", "projectile mass (give mass or radius)", check="positive"),
+        "radius": Key(float, None, "m", "projectile radius (give mass or radius)", check="positive"),
+        "density": Key(float, None, "kg/m^3", "overrides the material's reference density", check="positive"),
+        "velocity": Key(float, 5000.0, "m/s", "impact speed", check="positive"),
+        "angle": Key(float, 90.0, "deg", "impact angle from the horizontal, in (0, 90]", check="angle"),
+        "impact_point": Key(list, [0.0, 0.0], "m", "surface point [x, y] (2-D: [x]) the path aims at"),
+        "strength": Key(bool, True, "-", "false: the projectile is strengthless"),
+    },
+    "resolution": {
+        "target_particles": Key(int, 20000, "-", "approximate target particle count (ignored if spacing > 0)",
+                                check="positive"),
+        "spacing": Key(float, 0.0, "m", "target particle spacing (0: from target_particles)", check="nonnegative"),
+        "projectile_spacing": Key(float, 0.0, "m", "projectile spacing (0: the target's)", check="nonnegative"),
+        "lattice": Key(str, "cubic", "-", "particle lattice", ("cubic", "hcp")),
+        "hdx": Key(float, 1.3, "-", "smoothing length / spacing", check="positive"),
+    },
+    "run": {
+        "dimension": Key(int, 3, "-", "3 (the reference) or 2 (plane-strain cross-section)", (2, 3)),
+        "end_time": Key(float, 0.01, "s", "simulated time", check="positive"),
+        "output_every": Key(float, 0.001, "s", "diagnostics (and restart point) cadence", check="positive"),
+        "snapshot_every": Key(int, 0, "-", "particle snapshot every N outputs (0: none)", check="nonnegative"),
+        "snapshot_stride": Key(int, 1, "-", "keep every k-th particle in snapshots", check="positive"),
+        "escape_velocity": Key(float, 1.0, "m/s", "ejecta criterion: v_z >= escape_velocity", check="positive"),
+        "seed": Key(int, 1, "-", "RNG seed (flaws)"),
+        "max_wall_s": Key(float, 0.0, "s", "stop with an error after this wall time (0: no limit)",
+                          check="nonnegative"),
+    },
+    "physics": {
+        "kernel": Key(str, "cubic", "-", "SPH kernel", ("cubic", "wendland_c2")),
+        "courant": Key(float, 0.3, "-", "Courant number of every dt criterion", check="positive"),
+        "av_alpha": Key(float, 1.0, "-", "artificial viscosity alpha", check="nonnegative"),
+        "av_beta": Key(float, 2.0, "-", "artificial viscosity beta", check="nonnegative"),
+        "artificial_stress": Key(float, 0.0, "-", "Monaghan artificial stress epsilon (0: off)", check="nonnegative"),
+        "gradient_correction": Key(bool, False, "-", "Randles-Libersky correction of the velocity gradient"),
+        "fracture": Key(bool, True, "-", "false: no Grady-Kipp fracture even for materials with Weibull flaws"),
+    },
+}
+
+
+def _suggest(word, choices):
+    hint = difflib.get_close_matches(str(word), list(choices), n=1)
+    return f" (did you mean '{hint[0]}'?)" if hint else ""
+
+
+def describe_schema():
+    """Every key with its unit, default and allowed values, as text."""
+    lines = []
+    for table, keys in SCHEMA.items():
+        lines.append(f"[{table}]")
+        for name, k in keys.items():
+            default = "derived" if k.default is None else json.dumps(k.default)
+            allowed = f"  allowed: {', '.join(map(str, k.choices))}" if k.choices else ""
+            lines.append(f"  {name:<20} {k.unit:<7} default {default:<14} {k.doc}{allowed}")
+    return "\n".join(lines)
+
+
+def defaults():
+    return {t: {n: copy.deepcopy(k.default) for n, k in keys.items()} for t, keys in SCHEMA.items()}
+
+
+def _coerce(where, path, key, value):
+    """Value of the key's type, or SceneError naming the path."""
+    try:
+        if key.kind is bool:
+            if isinstance(value, bool):
+                return value
+            low = str(value).lower()
+            if low in ("1", "true", "yes", "on"):
+                return True
+            if low in ("0", "false", "no", "off"):
+                return False
+            raise ValueError
+        if key.kind is int:
+            if isinstance(value, bool):
+                raise ValueError
+            if isinstance(value, float) and not value.is_integer():
+                raise ValueError
+            return int(value)
+        if key.kind is float:
+            if isinstance(value, bool):
+                raise ValueError
+            v = float(value)
+            if not math.isfinite(v):
+                raise ValueError
+            return v
+        if key.kind is list:
+            if isinstance(value, str):
+                value = json.loads(value)
+            if not isinstance(value, (list, tuple)):
+                raise ValueError
+            return [float(x) for x in value]
+        return str(value)
+    except (TypeError, ValueError, json.JSONDecodeError):
+        raise SceneError(f"{where}: {path} = {value!r}: expected {key.kind.__name__} ({key.unit}); {key.doc}") from None
+
+
+def _check(where, path, key, v):
+    if v is None:
+        return
+    if key.choices and v not in key.choices:
+        raise SceneError(f"{where}: {path} = {v!r} is not allowed; allowed: "
+                         f"{', '.join(map(str, key.choices))}{_suggest(v, map(str, key.choices))}")
+    c = key.check
+    if c == "positive" and not v > 0:
+        raise SceneError(f"{where}: {path} = {v!r} must be > 0 ({key.unit})")
+    if c == "nonnegative" and not v >= 0:
+        raise SceneError(f"{where}: {path} = {v!r} must be >= 0 ({key.unit})")
+    if c == ">=1" and not v >= 1.0:
+        raise SceneError(f"{where}: {path} = {v!r} must be >= 1 (distention alpha_0 = rho_s/rho)")
+    if c == "angle" and not (0.0 < v <= 90.0):
+        raise SceneError(f"{where}: {path} = {v!r} must be in (0, 90] degrees from the horizontal")
+
+
+def _merge(where, data, out, allow_unknown_tables=False):
+    for table, body in data.items():
+        if table not in SCHEMA:
+            if allow_unknown_tables:
+                continue
+            raise SceneError(f"{where}: unknown table [{table}]{_suggest(table, SCHEMA)}; "
+                             f"allowed: {', '.join(SCHEMA)}")
+        if not isinstance(body, dict):
+            raise SceneError(f"{where}: '{table}' must be a table [{table}]")
+        for name, value in body.items():
+            path = f"{table}.{name}"
+            if name not in SCHEMA[table]:
+                raise SceneError(f"{where}: unknown key '{path}'{_suggest(name, SCHEMA[table])}; "
+                                 f"allowed in [{table}]: {', '.join(SCHEMA[table])}")
+            key = SCHEMA[table][name]
+            out[table][name] = _coerce(where, path, key, value)
+
+
+def parse_overrides(items):
+    """'table.key=value' strings -> {table: {key: text}} (TOML values are accepted)."""
+    out = {}
+    for item in items:
+        if "=" not in item:
+            raise SceneError(f"--set {item!r}: expected table.key=value")
+        path, text = (s.strip() for s in item.split("=", 1))
+        if "." not in path:
+            matches = [t for t, keys in SCHEMA.items() if path in keys]
+            if len(matches) != 1:
+                raise SceneError(f"--set {path}: give the dotted key path (table.key); "
+                                 + (f"'{path}' is in [{'], ['.join(matches)}]" if matches else
+                                    f"unknown key{_suggest(path, [k for t in SCHEMA.values() for k in t])}"))
+            path = f"{matches[0]}.{path}"
+        table, name = path.split(".", 1)
+        try:
+            value = tomllib.loads(f"v = {text}")["v"]
+        except tomllib.TOMLDecodeError:
+            value = text
+        out.setdefault(table, {})[name] = value
+    return out
+
+
+def load_scene(source, overrides=(), where=None):
+    """Resolved, validated scene dict from a TOML file path, a TOML string's dict, or a dict.
+
+    overrides: '--set' strings or a nested dict.  Raises SceneError.
+    """
+    if isinstance(source, (str, Path)) and not isinstance(source, dict):
+        path = Path(source)
+        where = where or str(path)
+        if not path.is_file():
+            raise SceneError(f"{where}: scene file not found")
+        try:
+            data = tomllib.loads(path.read_text())
+        except tomllib.TOMLDecodeError as exc:
+            raise SceneError(f"{where}: not valid TOML: {exc}") from None
+        base_dir = path.parent
+    else:
+        data = copy.deepcopy(dict(source))
+        where = where or "scene"
+        base_dir = Path(".")
+    scene = defaults()
+    _merge(where, data, scene)
+    ov = overrides if isinstance(overrides, dict) else parse_overrides(overrides)
+    _merge(f"{where} (--set)", ov, scene)
+    for table, keys in SCHEMA.items():
+        for name, key in keys.items():
+            _check(where, f"{table}.{name}", key, scene[table][name])
+    _validate_semantics(where, scene, base_dir)
+    return scene
+
+
+def _validate_semantics(where, s, base_dir):
+    from . import materials as mats
+    t, pr, res, run = s["target"], s["projectile"], s["resolution"], s["run"]
+    for table in ("target", "projectile"):
+        try:
+            mats.get(s[table]["material"])
+        except mats.MaterialError as exc:
+            raise SceneError(f"{where}: {table}.material: {exc}") from None
+    dim = run["dimension"]
+    if (pr["mass"] is None) == (pr["radius"] is None):
+        raise SceneError(f"{where}: projectile: give exactly one of projectile.mass (kg) or projectile.radius (m)")
+    if len(pr["impact_point"]) != dim - 1:
+        raise SceneError(f"{where}: projectile.impact_point needs {dim - 1} value(s) for dimension {dim} "
+                         f"(got {pr['impact_point']})")
+    if t["shape"] == "box" and (len(t["size"]) != dim or min(t["size"]) <= 0):
+        raise SceneError(f"{where}: target.size needs {dim} positive lengths for dimension {dim} (got {t['size']})")
+    if run["output_every"] > run["end_time"]:
+        raise SceneError(f"{where}: run.end_time = {run['end_time']} s is shorter than the first output "
+                         f"(run.output_every = {run['output_every']} s)")
+    cc = t["crush_curve"]
+    if cc not in ("preset", "quadratic", "steep"):
+        path = Path(cc) if Path(cc).is_absolute() else base_dir / cc
+        if not path.is_file():
+            raise SceneError(f"{where}: target.crush_curve = {cc!r}: not 'preset', 'quadratic', 'steep' "
+                             f"nor an existing CSV file")
+        t["crush_curve"] = str(path)
+    # materials (porous variant and crush curve) are built here so that every
+    # material error is raised before compute
+    from .scene_setup import scene_materials
+    try:
+        scene_materials(s)
+    except (mats.MaterialError, ValueError) as exc:
+        raise SceneError(f"{where}: target: {exc}") from None

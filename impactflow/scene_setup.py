@@ -1,0 +1,243 @@
+"""From a validated scene (impactflow.scene) to particles, materials and physics.
+
+Geometry (physics.md section 8): the last axis is z, the target's top
+surface is z = 0 with normal +z; 2-D scenes are the (x, z) plane-strain
+cross-section, with masses and momenta per metre of depth.
+
+- half-sphere: |x| <= R, z <= 0; sphere: |x - (0, -R)| <= R; box: |x_k| <=
+  size_k/2 (k < d-1), -size_z <= z <= 0.  The top lattice layer is at
+  z = -dx/2.
+- Lattices: 'cubic', or 'hcp' (3-D hexagonal close packing, 2-D hexagonal),
+  both scaled so that each particle owns a volume dx^d: target masses are
+  rho_bulk dx^d with rho_bulk = rho_s0/alpha_0 (the porous bulk density).
+- Projectile: a sphere (disk in 2-D) of the given mass or radius on its own
+  lattice (spacing projectile_spacing, default the target's; a projectile
+  smaller than its spacing is one particle), masses scaled to the exact
+  projectile mass, placed just above the surface on its incoming path,
+  velocity v (cos theta, 0, -sin theta).
+
+`select_physics` decides what runs (physics.md section 9) and says why.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from . import materials as mats
+from .engine.particles import Particles
+from .engine.simulation import Physics
+from .porosity import CrushCurve
+
+TARGET, PROJECTILE = 0, 1
+_STRENGTH_KEYS = dict(shear_modulus=None, yield_stress=None, melt_energy=None, weibull_k=None, weibull_m=None)
+
+
+def _strengthless(m):
+    return m.with_overrides(name=f"{m.name} (strengthless)", **_STRENGTH_KEYS)
+
+
+def scene_materials(s):
+    """(target, projectile) Materials of a scene: porous variant, density and strength overrides."""
+    t, pr = s["target"], s["projectile"]
+    matrix = mats.get(t["material"])
+    if not t["strength"] and matrix.has_strength:
+        matrix = _strengthless(matrix)
+    a0 = t["alpha0"]
+    if a0 == 1.0:
+        target = dataclasses.replace(matrix, porosity=None) if matrix.porosity is not None else matrix
+    else:
+        cc = t["crush_curve"]
+        base_name = mats.get(t["material"]).name
+        preset = mats._PRESET_OF_MATRIX.get(base_name)
+        pre_curve = mats.get(preset).porosity.crush if preset else None
+        if cc == "preset":
+            if preset is None:
+                raise mats.MaterialError(f"material {base_name!r}: no porous preset; set target.crush_curve "
+                                         f"to 'quadratic', 'steep' or a CSV file")
+            crush = pre_curve
+            if t["P_e"] is not None or t["P_s"] is not None:
+                crush = dataclasses.replace(crush, P_e=t["P_e"] if t["P_e"] is not None else crush.P_e,
+                                            P_s=t["P_s"] if t["P_s"] is not None else crush.P_s)
+        elif cc == "quadratic":
+            P_e = t["P_e"] if t["P_e"] is not None else (pre_curve.P_e if pre_curve else None)
+            P_s = t["P_s"] if t["P_s"] is not None else (pre_curve.P_s if pre_curve else None)
+            crush = CrushCurve("quadratic", alpha_0=a0, P_e=P_e, P_s=P_s)
+        elif cc == "steep":
+            crush = CrushCurve("steep", alpha_0=a0, P_e=t["P_e"], P_s=t["P_s"], P_t=t["P_t"],
+                               alpha_t=t["alpha_t"], n1=t["n1"], n2=t["n2"])
+        else:
+            crush = CrushCurve.from_csv(cc, a0)
+        target = mats.porous(matrix, a0, crush=crush, evolution=t["distention_law"],
+                             name=f"{matrix.name}(alpha_0={a0:g})")
+    proj = mats.get(pr["material"])
+    if proj.porosity is not None:
+        proj = dataclasses.replace(proj, porosity=None)
+    if pr["density"] is not None:
+        proj = proj.with_overrides(rho0=pr["density"], name=f"{proj.name} (rho0={pr['density']:g})")
+    if not pr["strength"] and proj.has_strength:
+        proj = _strengthless(proj)
+    return target, proj
+
+
+def select_physics(s, target, proj):
+    """(flags, reasons): which physics run and why the others are left out."""
+    any_strength = target.has_strength or proj.has_strength
+    reasons = []
+    if target.has_porosity:
+        reasons.append(f"porosity on: target alpha_0 = {target.alpha_0:g} ({target.porosity.crush.kind} crush "
+                       f"curve, {target.porosity.evolution})")
+    else:
+        reasons.append("porosity off: alpha_0 = 1")
+    for who, m in (("target", target), ("projectile", proj)):
+        if not m.has_strength:
+            reasons.append(f"strength off for the {who}: material {m.name!r} is strengthless")
+    if any_strength:
+        reasons.append("strength on: " + ", ".join(m.name for m in (target, proj) if m.has_strength))
+    fracture = any_strength and s["physics"]["fracture"] and any(
+        m.has_fracture and m.has_strength for m in (target, proj))
+    if not any_strength:
+        reasons.append("fracture off: no material has strength")
+    elif not s["physics"]["fracture"]:
+        reasons.append("fracture off: physics.fracture = false")
+    elif not fracture:
+        reasons.append("fracture off: no material has Weibull flaw parameters")
+    else:
+        reasons.append("fracture on: " + ", ".join(m.name for m in (target, proj) if m.has_fracture and m.has_strength))
+    if s["physics"]["artificial_stress"] > 0:
+        reasons.append(f"artificial stress on: epsilon = {s['physics']['artificial_stress']:g}")
+    reasons.append("gravity off: no body force in the scene")
+    return dict(strength=any_strength, fracture=fracture, porosity=target.has_porosity), reasons
+
+
+def lattice(kind, dim, dx, lo, hi):
+    """Points of a cubic or hexagonal lattice (volume dx^dim per point) covering [lo, hi] per axis;
+    the last axis starts dx/2 below hi[-1] (the top layer)."""
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    if kind == "cubic":
+        axes = [np.arange(lo[k] + 0.5 * dx, hi[k], dx) for k in range(dim - 1)]
+        axes.append(hi[-1] - 0.5 * dx - dx * np.arange(int((hi[-1] - lo[-1]) / dx) + 1))
+        g = np.meshgrid(*axes, indexing="ij")
+        return np.stack([a.ravel() for a in g], axis=1)
+    if dim == 2:
+        a = dx * math.sqrt(2.0 / math.sqrt(3.0))  # a^2 sqrt(3)/2 = dx^2
+        dz = a * math.sqrt(3.0) / 2.0
+        nz = int((hi[1] - lo[1]) / dz) + 1
+        pts = []
+        for k in range(nz):
+            z = hi[1] - 0.5 * dx - k * dz
+            xs = np.arange(lo[0] + 0.5 * a * (1 + (k % 2)), hi[0], a)
+            pts.append(np.stack([xs, np.full(xs.size, z)], axis=1))
+        return np.concatenate(pts)
+    a = dx * 2.0 ** (1.0 / 6.0)  # a^3/sqrt(2) = dx^3
+    dy = a * math.sqrt(3.0) / 2.0
+    dz = a * math.sqrt(6.0) / 3.0
+    ny = int((hi[1] - lo[1]) / dy) + 2
+    nz = int((hi[2] - lo[2]) / dz) + 1
+    pts = []
+    for k in range(nz):
+        z = hi[2] - 0.5 * dx - k * dz
+        for j in range(ny):
+            y = lo[1] + j * dy + (k % 2) * dy / 3.0
+            xs = np.arange(lo[0] + 0.5 * a * ((j + k) % 2), hi[0], a)
+            pts.append(np.stack([xs, np.full(xs.size, y), np.full(xs.size, z)], axis=1))
+    return np.concatenate(pts)
+
+
+def target_volume(t, dim):
+    R = t["radius"]
+    if t["shape"] == "half-sphere":
+        return (2.0 / 3.0) * math.pi * R ** 3 if dim == 3 else 0.5 * math.pi * R ** 2
+    if t["shape"] == "sphere":
+        return (4.0 / 3.0) * math.pi * R ** 3 if dim == 3 else math.pi * R ** 2
+    return float(np.prod(t["size"]))
+
+
+def target_positions(t, dim, dx, kind):
+    R = t["radius"]
+    if t["shape"] == "box":
+        size = np.asarray(t["size"], float)
+        lo = np.concatenate([-0.5 * size[:-1], [-size[-1]]])
+        hi = np.concatenate([0.5 * size[:-1], [0.0]])
+        return lattice(kind, dim, dx, lo, hi)
+    depth = R if t["shape"] == "half-sphere" else 2.0 * R
+    x = lattice(kind, dim, dx, [-R] * (dim - 1) + [-depth], [R] * (dim - 1) + [0.0])
+    centre = np.zeros(dim)
+    if t["shape"] == "sphere":
+        centre[-1] = -R
+    keep = np.sum((x - centre) ** 2, axis=1) <= R * R
+    if t["shape"] == "half-sphere":
+        keep &= x[:, -1] <= 0.0
+    return x[keep]
+
+
+@dataclasses.dataclass
+class SceneSetup:
+    particles: Particles
+    materials: list
+    physics: Physics
+    reasons: list
+    spacing: float
+    projectile_spacing: float
+    projectile_mass: float          # kg (2-D: kg per metre of depth)
+    projectile_radius: float        # m
+    impact_velocity: np.ndarray     # m/s, vector
+    impact_point: np.ndarray        # m, on z = 0
+    direction: np.ndarray           # unit vector of the incoming path
+
+
+def build(s):
+    """Particles, materials and physics of a validated scene (impactflow.scene.load_scene)."""
+    t, pr, res, run, ph = s["target"], s["projectile"], s["resolution"], s["run"], s["physics"]
+    dim = run["dimension"]
+    target, proj = scene_materials(s)
+    flags, reasons = select_physics(s, target, proj)
+    dx = res["spacing"] if res["spacing"] > 0 else (target_volume(t, dim) / res["target_particles"]) ** (1.0 / dim)
+    dxp = res["projectile_spacing"] if res["projectile_spacing"] > 0 else dx
+    xt = target_positions(t, dim, dx, res["lattice"])
+    rho_t = target.bulk_density
+    # projectile
+    rho_p = proj.rho0
+    if pr["radius"] is not None:
+        r_p = pr["radius"]
+        M = (4.0 / 3.0) * math.pi * r_p ** 3 * rho_p
+    else:
+        M = pr["mass"]
+        r_p = (3.0 * M / (4.0 * math.pi * rho_p)) ** (1.0 / 3.0)
+    M_eff = M if dim == 3 else math.pi * r_p ** 2 * rho_p  # 2-D: per metre of depth
+    g = lattice(res["lattice"], dim, dxp, [-r_p] * dim, [r_p] * dim)
+    g[:, -1] -= np.mean(g[:, -1]) - 0.0  # centre the lattice vertically
+    xp = g[np.sum(g ** 2, axis=1) <= r_p * r_p]
+    if xp.shape[0] == 0:
+        xp = np.zeros((1, dim))
+        reasons.append(f"projectile radius {r_p:.3g} m is below its spacing {dxp:.3g} m: one particle")
+    xp -= xp.mean(axis=0)
+    theta = math.radians(pr["angle"])
+    d = np.zeros(dim)
+    d[0] = math.cos(theta)
+    d[-1] = -math.sin(theta)
+    impact = np.zeros(dim)
+    impact[:dim - 1] = pr["impact_point"]
+    top = float(np.max(xp[:, -1])) if xp.shape[0] > 1 else 0.0
+    r_eff = max(float(np.max(np.sqrt(np.sum(xp ** 2, axis=1)))), top) + 0.5 * dxp
+    gap = 0.5 * (dx + dxp)
+    centre = impact - d * (r_eff + gap) / math.sin(theta)
+    xp = xp + centre
+    v_imp = pr["velocity"] * d
+    n_t, n_p = xt.shape[0], xp.shape[0]
+    x = np.concatenate([xt, xp])
+    v = np.concatenate([np.zeros((n_t, dim)), np.repeat(v_imp[None], n_p, axis=0)])
+    m = np.concatenate([np.full(n_t, rho_t * dx ** dim), np.full(n_p, M_eff / n_p)])
+    rho = np.concatenate([np.full(n_t, rho_t), np.full(n_p, rho_p)])
+    h_p = res["hdx"] * max(dxp, (M_eff / n_p / rho_p) ** (1.0 / dim))
+    h = np.concatenate([np.full(n_t, res["hdx"] * dx), np.full(n_p, h_p)])
+    mat = np.concatenate([np.full(n_t, TARGET), np.full(n_p, PROJECTILE)])
+    p = Particles.create(x, v, m, rho, 0.0, h, mat=mat)
+    p.extra["x0"] = p.x.copy()
+    physics = Physics(dim=dim, kernel=ph["kernel"], courant=ph["courant"], av_alpha=ph["av_alpha"],
+                      av_beta=ph["av_beta"], artificial_stress=ph["artificial_stress"],
+                      particle_spacing=dx, gradient_correction=ph["gradient_correction"], seed=run["seed"],
+                      max_wall_s=run["max_wall_s"] if run["max_wall_s"] > 0 else np.inf,
+                      dt_min=1e-12 * run["end_time"], h_max=4.0 * max(res["hdx"] * dx, h_p), **flags)
+    return SceneSetup(p, [target, proj], physics, reasons, dx, dxp, M_eff, r_p, v_imp, impact, d)
