@@ -152,8 +152,12 @@ def _load_restart(path):
         return {k: f[k] for k in f.files}
 
 
-def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0):
-    """Run a validated scene (impactflow.scene.load_scene) into outdir; returns the summary Dataset."""
+def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, stop_after=None):
+    """Run a validated scene (impactflow.scene.load_scene) into outdir; returns the summary Dataset.
+
+    stop_after: stop (as if killed) after this many outputs in this call; the
+    run is then continued with restart=True.
+    """
     outdir = Path(outdir)
     restart_file = outdir / "restart.npz"
     if restart:
@@ -258,7 +262,8 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0):
     if not restart:
         write(0)
     try:
-        for k in range(k_start, len(out_times)):
+        k_stop = len(out_times) if stop_after is None else min(len(out_times), k_start + stop_after)
+        for k in range(k_start, k_stop):
             sim.run(out_times[k], on_step=on_step)
             vals = rec.record(sim)
             wall = write(k + 1)

@@ -44,6 +44,8 @@ SCHEMA = {
         "size": Key(list, [40.0, 40.0, 20.0], "m", "box edge lengths [x, y, z] (2-D: [x, z])"),
         "material": Key(str, "basalt", "-", "matrix material (`impactflow materials` lists them)"),
         "alpha0": Key(float, 1.0, "-", "initial distention rho_s/rho (1 = non-porous)", check=">=1"),
+        "density": Key(float, None, "kg/m^3", "overrides the matrix reference density (e.g. a non-porous "
+                       "target of a porous one's bulk density, the reference's Figure 5)", check="positive"),
         "crush_curve": Key(str, "preset", "-",
                            "crush curve: 'preset' (the material's porous preset), 'quadratic', 'steep', "
                            "or a CSV file of (P [Pa], alpha)"),
@@ -65,6 +67,8 @@ SCHEMA = {
         "velocity": Key(float, 5000.0, "m/s", "impact speed", check="positive"),
         "angle": Key(float, 90.0, "deg", "impact angle from the horizontal, in (0, 90]", check="angle"),
         "impact_point": Key(list, [0.0, 0.0], "m", "surface point [x, y] (2-D: [x]) the path aims at"),
+        "start_height": Key(float, None, "m", "height of the projectile centre above z = 0 at t = 0 "
+                            "(default: just above the surface, radius + one spacing)"),
         "strength": Key(bool, True, "-", "false: the projectile is strengthless"),
     },
     "resolution": {
@@ -259,6 +263,19 @@ def _validate_semantics(where, s, base_dir):
                          f"(got {pr['impact_point']})")
     if t["shape"] == "box" and (len(t["size"]) != dim or min(t["size"]) <= 0):
         raise SceneError(f"{where}: target.size needs {dim} positive lengths for dimension {dim} (got {t['size']})")
+    if t["shape"] == "box":
+        half = [0.5 * L for L in t["size"][:-1]]
+    else:
+        half = [t["radius"]] * (dim - 1)
+    if t["shape"] != "sphere" and any(abs(c) >= hw for c, hw in zip(pr["impact_point"], half)):
+        raise SceneError(f"{where}: projectile.impact_point = {pr['impact_point']} is off the target's top "
+                         f"surface (|x| < {half[0]:g} m)")
+    if pr["start_height"] is not None:
+        rho_p = pr["density"] or mats.get(pr["material"]).rho0
+        r_p = pr["radius"] if pr["radius"] is not None else (3.0 * pr["mass"] / (4.0 * math.pi * rho_p)) ** (1 / 3)
+        if pr["start_height"] <= r_p:
+            raise SceneError(f"{where}: projectile.start_height = {pr['start_height']} m: the projectile "
+                             f"(radius {r_p:.4g} m) would start inside the target; it must exceed the radius")
     if run["output_every"] > run["end_time"]:
         raise SceneError(f"{where}: run.end_time = {run['end_time']} s is shorter than the first output "
                          f"(run.output_every = {run['output_every']} s)")

@@ -42,6 +42,8 @@ def scene_materials(s):
     """(target, projectile) Materials of a scene: porous variant, density and strength overrides."""
     t, pr = s["target"], s["projectile"]
     matrix = mats.get(t["material"])
+    if t["density"] is not None:
+        matrix = matrix.with_overrides(rho0=t["density"], name=f"{matrix.name} (rho0={t['density']:g})")
     if not t["strength"] and matrix.has_strength:
         matrix = _strengthless(matrix)
     a0 = t["alpha0"]
@@ -112,9 +114,14 @@ def select_physics(s, target, proj):
 
 
 def lattice(kind, dim, dx, lo, hi):
-    """Points of a cubic or hexagonal lattice (volume dx^dim per point) covering [lo, hi] per axis;
+    """Points of a cubic or hexagonal lattice (volume dx^dim per point) inside [lo, hi] per axis;
     the last axis starts dx/2 below hi[-1] (the top layer)."""
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    pts = _lattice(kind, dim, dx, lo, hi)
+    return pts[np.all((pts >= lo) & (pts <= hi), axis=1)]
+
+
+def _lattice(kind, dim, dx, lo, hi):
     if kind == "cubic":
         axes = [np.arange(lo[k] + 0.5 * dx, hi[k], dx) for k in range(dim - 1)]
         axes.append(hi[-1] - 0.5 * dx - dx * np.arange(int((hi[-1] - lo[-1]) / dx) + 1))
@@ -222,7 +229,8 @@ def build(s):
     top = float(np.max(xp[:, -1])) if xp.shape[0] > 1 else 0.0
     r_eff = max(float(np.max(np.sqrt(np.sum(xp ** 2, axis=1)))), top) + 0.5 * dxp
     gap = 0.5 * (dx + dxp)
-    centre = impact - d * (r_eff + gap) / math.sin(theta)
+    height = pr["start_height"] if pr["start_height"] is not None else r_eff + gap
+    centre = impact - d * height / math.sin(theta)
     xp = xp + centre
     v_imp = pr["velocity"] * d
     n_t, n_p = xt.shape[0], xp.shape[0]

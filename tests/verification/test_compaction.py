@@ -138,3 +138,40 @@ def test_compaction_damage_only_in_porous_material():
     np.testing.assert_allclose(D[quiet], Dc, atol=0.02)
     assert np.all((D >= 0) & (D <= 1)) and np.all(p.alpha >= 1.0) and np.all(p.alpha <= 1.5)
     assert sim.stats.limiting  # ran
+
+
+def test_figure5_porosity_is_an_energy_sink_not_just_a_lower_density():
+    """The reference's Figure 5: alpha_0 = 1.5 against a non-porous target of the
+    same bulk density (rho_0 -> rho_0/1.5), same impact (2-D, 3 km/s aluminium
+    into a basalt half-disk of radius 2 m, 2524 particles, t = 0.6 ms, before
+    the reflected wave returns)."""
+    from impactflow import diagnostics as dg
+    from impactflow.scene import load_scene
+    from impactflow.scene_setup import build
+
+    scene = {
+        "target": {"shape": "half-sphere", "radius": 2.0, "material": "basalt"},
+        "projectile": {"material": "aluminium", "radius": 0.1, "velocity": 3000.0, "angle": 90.0,
+                       "impact_point": [0.0]},
+        "resolution": {"spacing": 0.05},
+        "run": {"dimension": 2, "end_time": 6e-4, "output_every": 6e-4, "escape_velocity": 5.0},
+    }
+    out = {}
+    for name, target in (("porous", {"alpha0": 1.5}), ("dense", {"density": 2700.0 / 1.5})):
+        s = load_scene({**scene, "target": {**scene["target"], **target}})
+        st = build(s)
+        sim = Simulation(st.particles, st.materials, st.physics)
+        sim.run(s["run"]["end_time"])
+        p = sim.p
+        E0 = 0.5 * st.projectile_mass * np.linalg.norm(st.impact_velocity) ** 2
+        P0 = st.projectile_mass * np.linalg.norm(st.impact_velocity)
+        out[name] = dict(
+            internal=float(np.sum(p.m * p.e)) / E0,
+            ejecta=dg.ejecta_mass(p.m, p.v, 5.0) / st.projectile_mass,
+            beta=dg.momentum_transfer(p.m, p.v, 5.0, P0, st.direction)[0],
+        )
+        print(name, out[name])
+    # reference (2026-12): internal 0.839 vs 0.804, ejecta (v_z >= 5 m/s) 29.2 vs 38.1 projectile masses, beta 1.59 vs 1.73
+    assert out["porous"]["internal"] > out["dense"]["internal"] + 0.02
+    assert out["porous"]["ejecta"] < 0.95 * out["dense"]["ejecta"]
+    assert out["porous"]["beta"] < out["dense"]["beta"] - 0.05

@@ -1,0 +1,174 @@
+"""Impact scenes: validation, set-up, diagnostics, `impactflow run`, restart."""
+import copy
+
+import numpy as np
+import pytest
+import xarray as xr
+from click.testing import CliRunner
+
+from impactflow import diagnostics as dg
+from impactflow.cli import main
+from impactflow.run import run_scene
+from impactflow.scene import SceneError, load_scene
+from impactflow.scene_setup import PROJECTILE, TARGET, build
+
+TINY = {
+    "target": {"shape": "half-sphere", "radius": 1.0, "material": "basalt"},
+    "projectile": {"material": "aluminium", "radius": 0.1, "velocity": 2000.0, "angle": 60.0, "impact_point": [0.0]},
+    "resolution": {"spacing": 0.1},
+    "run": {"dimension": 2, "end_time": 1.0e-4, "output_every": 2.5e-5, "escape_velocity": 5.0},
+}
+
+
+def tiny(**over):
+    s = copy.deepcopy(TINY)
+    for path, value in over.items():
+        table, key = path.split("__")
+        s.setdefault(table, {})[key] = value
+    return s
+
+
+# ---------------------------------------------------------------- validation
+
+@pytest.mark.parametrize("over, words", [
+    ({"target__alpha0": 0.9}, ["target.alpha0", ">= 1"]),
+    ({"projectile__velocity": -1.0}, ["projectile.velocity", "> 0"]),
+    ({"projectile__angle": 0.0}, ["projectile.angle", "(0, 90]"]),
+    ({"projectile__angle": 95.0}, ["projectile.angle", "(0, 90]"]),
+    ({"target__material": "basalr"}, ["target.material", "basalt"]),
+    ({"run__end_time": 1e-5}, ["end_time", "first output"]),
+    ({"projectile__start_height": 0.05}, ["start_height", "inside the target"]),
+    ({"target__shape": "cube"}, ["target.shape", "half-sphere, sphere, box"]),
+    ({"target__radius_m": 3.0}, ["target.radius_m", "did you mean 'radius'"]),
+])
+def test_bad_scene_is_rejected_naming_the_key(over, words):
+    with pytest.raises(SceneError) as exc:
+        load_scene(tiny(**over), where="tiny.toml")
+    msg = str(exc.value)
+    assert msg.startswith("tiny.toml")
+    for w in words:
+        assert w in msg
+
+
+def test_cli_bad_scene_exits_2_and_leaves_no_folder(tmp_path):
+    scene = tmp_path / "s.toml"
+    scene.write_text('[target]\nmaterial = "basalt"\nalpha0 = 0.5\n[projectile]\nradius = 0.1\n')
+    out = tmp_path / "out"
+    r = CliRunner().invoke(main, ["run", str(scene), "--output", str(out)])
+    assert r.exit_code == 2
+    assert "target.alpha0" in r.output and str(scene) in r.output
+    assert not out.exists()
+    r = CliRunner().invoke(main, ["run", str(scene), "--output", str(out), "--set", "projectil.mass=3"])
+    assert r.exit_code == 2 and "projectil" in r.output and not out.exists()
+
+
+# ---------------------------------------------------------------- set-up
+
+def test_setup_masses_density_and_placement():
+    s = load_scene(tiny(target__alpha0=1.5))
+    st = build(s)
+    p = st.particles
+    t = p.mat == TARGET
+    rho_s = 2700.0
+    assert np.allclose(p.rho[t], rho_s / 1.5)
+    assert np.allclose(p.m[t], rho_s / 1.5 * 0.1 ** 2)
+    assert p.x[t, -1].max() < 0.0 and p.x[~t, -1].min() > 0.0  # projectile above the surface
+    assert st.physics.porosity and st.physics.strength
+    v = p.v[p.mat == PROJECTILE]
+    assert np.allclose(np.linalg.norm(v, axis=1), 2000.0)
+    assert np.allclose(v[:, -1], -2000.0 * np.sin(np.radians(60.0)))
+    assert any("porosity on" in r for r in st.reasons)
+    flat = build(load_scene(tiny()))
+    assert not flat.physics.porosity and any("porosity off: alpha_0 = 1" in r for r in flat.reasons)
+    soft = build(load_scene(tiny(target__strength=False, projectile__strength=False)))
+    assert not soft.physics.strength and any("strengthless" in r for r in soft.reasons)
+
+
+def test_hcp_lattice_has_the_same_density():
+    for dim, size in ((2, [2.0, 1.0]), (3, [1.0, 1.0, 1.0])):
+        s = load_scene(tiny(target__shape="box", target__size=size, resolution__lattice="hcp",
+                            run__dimension=dim, projectile__impact_point=[0.0] * (dim - 1)))
+        st = build(s)
+        n_t = int(np.sum(st.particles.mat == TARGET))
+        assert abs(n_t * 0.1 ** dim / np.prod(size) - 1.0) < 0.15
+
+
+# ---------------------------------------------------------------- diagnostics
+
+def test_beta_is_one_when_nothing_escapes():
+    m = np.ones(4)
+    v = np.array([[0.0, -3.0], [1.0, 0.5], [0.0, -100.0], [50.0, 0.9]])
+    beta, beta_u = dg.momentum_transfer(m, v, 1.0, 10.0, np.array([0.0, -1.0]))
+    assert beta == 1.0 and beta_u == 1.0
+    assert dg.ejecta_mass(m, v, 1.0) == 0.0
+
+
+def test_constructed_ejecta_give_exact_beta_and_cumulative_mass():
+    m = np.array([2.0, 3.0, 5.0, 7.0])
+    v = np.array([[0.0, 0.0, 10.0], [3.0, 0.0, 100.0], [0.0, 0.0, 0.5], [0.0, 0.0, -50.0]])
+    d = np.array([np.cos(np.pi / 6), 0.0, -np.sin(np.pi / 6)])
+    P = 1000.0  # projectile momentum M v
+    beta, beta_u = dg.momentum_transfer(m, v, 1.0, P, d)
+    assert beta == pytest.approx(1.0 + (2 * 10 + 3 * 100) / (P * 0.5))
+    u = -d
+    assert beta_u == pytest.approx(1.0 + (2 * 10 * u[2] + 3 * (3 * u[0] + 100 * u[2])) / P)
+    grid = np.array([0.1, 1.0, 10.0, 50.0, 100.0, 200.0])
+    assert np.allclose(dg.cumulative_ejecta_mass(m, v, grid), [10.0, 5.0, 5.0, 3.0, 3.0, 0.0])
+
+
+def test_crater_of_a_dug_lattice():
+    dx = 0.1
+    xs = np.arange(-2.0, 2.0, dx) + dx / 2
+    zs = -dx / 2 - dx * np.arange(10)
+    X, Z = np.meshgrid(xs, zs, indexing="ij")
+    x = np.stack([X.ravel(), Z.ravel()], axis=1)
+    keep = ~((np.abs(x[:, 0]) < 0.5) & (x[:, 1] > -0.3))  # a 1 m wide, 0.3 m deep pit
+    x = x[keep]
+    v = np.zeros_like(x)
+    depth, radius = dg.crater(x, v, np.ones(len(x), bool), 1.0, dx, np.zeros(2))
+    assert depth == pytest.approx(0.3, abs=0.05)
+    assert radius == pytest.approx(0.5, abs=0.1)
+    assert dg.crater(np.stack([X.ravel(), Z.ravel()], 1), np.zeros((X.size, 2)), np.ones(X.size, bool), 1.0,
+                     dx, np.zeros(2)) == (0.0, 0.0)
+
+
+# ---------------------------------------------------------------- runs
+
+def test_tiny_impact_end_to_end_and_restart(tmp_path):
+    s = load_scene(tiny())
+    full = run_scene(s, tmp_path / "full")
+    ds = xr.open_dataset(tmp_path / "full" / "summary.nc")
+    for name in ("beta", "beta_along_impact", "ejecta_mass", "ejecta_mass_cumulative", "crater_depth",
+                 "crater_radius", "mass_error", "momentum_error", "energy_error"):
+        assert name in ds and "units" in ds[name].attrs and "long_name" in ds[name].attrs
+    assert ds.sizes["time"] == 5 and ds.sizes["ejecta_velocity"] == dg.EJECTA_VELOCITY_GRID.size
+    assert {"wall_time_s", "steps", "provenance"} <= set(ds.attrs)
+    assert np.all(np.isfinite(ds["beta"])) and ds["beta"][0] == 1.0
+    assert float(ds["momentum_error"].max()) < 1e-10  # momentum conserved to round-off
+    assert float(ds["mass_error"].max()) == 0.0
+    assert float(ds["energy_error"].max()) < 1e-3
+    log = (tmp_path / "full" / "log.txt").read_text()
+    assert "porosity off: alpha_0 = 1" in log and "fracture on" in log
+    # interrupted after 2 outputs, then restarted: the same result
+    run_scene(s, tmp_path / "split", stop_after=2)
+    part = xr.open_dataset(tmp_path / "split" / "summary.nc")
+    assert part.sizes["time"] == 3 and part.attrs["complete"] == 0
+    run_scene(s, tmp_path / "split", restart=True)
+    again = xr.open_dataset(tmp_path / "split" / "summary.nc")
+    for name in full.data_vars:
+        np.testing.assert_array_equal(again[name].values, ds[name].values)
+    assert again.attrs["steps"] == ds.attrs["steps"] and again.attrs["complete"] == 1
+    with np.load(tmp_path / "full" / "restart.npz") as a, np.load(tmp_path / "split" / "restart.npz") as b:
+        for key in ("p_x", "p_v", "p_e", "p_S", "p_D13"):
+            np.testing.assert_array_equal(a[key], b[key])
+    ds.close(), part.close(), again.close()
+
+
+def test_run_refuses_a_used_folder_and_a_restart_without_state(tmp_path):
+    s = load_scene(tiny(run__end_time=2.5e-5))
+    run_scene(s, tmp_path / "a")
+    from impactflow.run import RunError
+    with pytest.raises(RunError):
+        run_scene(s, tmp_path / "a")
+    with pytest.raises(RunError):
+        run_scene(s, tmp_path / "b", restart=True)
