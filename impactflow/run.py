@@ -163,8 +163,8 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
     if restart:
         if not restart_file.is_file():
             raise RunError(f"--restart: {restart_file} not found (nothing to continue)")
-    elif outdir.exists() and any(outdir.iterdir()):
-        raise RunError(f"output folder {outdir} exists and is not empty; use --restart to continue it "
+    elif outdir.exists() and ((outdir / "summary.nc").exists() or restart_file.exists()):
+        raise RunError(f"output folder {outdir} holds a run already; use --restart to continue it "
                        f"or choose another --output")
     setup = build(scene)
     p = setup.particles

@@ -57,7 +57,7 @@ def clean_attrs(attrs):
     return out
 
 
-def write_netcdf(ds, path):
+def write_netcdf(ds, path, encoding=None):
     """Write atomically: a temporary file in the same folder, then rename."""
     import os
     import tempfile
@@ -67,7 +67,7 @@ def write_netcdf(ds, path):
     fd, tmp = tempfile.mkstemp(suffix=".nc.tmp", dir=folder)
     os.close(fd)
     try:
-        ds.to_netcdf(tmp, engine="netcdf4")
+        ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):

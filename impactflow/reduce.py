@@ -1,0 +1,132 @@
+"""Reduction of a campaign's job summaries into one ``campaign.nc``.
+
+Dimensions: one per product axis of the sweep, named as in campaign.nc's
+fixed vocabulary (``alpha0``, ``velocity`` m s-1, ``angle`` degrees from the
+horizontal, ``resolution``; other keys under their own names), plus one
+``zip`` dimension when the sweep has zipped axes (each zipped key is a
+coordinate along it), ``ejecta_velocity`` (m s-1) and ``time`` (s, the union
+of the jobs' output times; each job's native series stays in its folder).
+
+Variables: the final ``beta``, ``beta_along_impact``, ``ejecta_mass``,
+``crater_radius``, ``crater_depth``, ``wall_time`` (s), ``steps``, the
+conservation errors; ``ejecta_mass_cumulative`` over ``ejecta_velocity``;
+``beta_t`` and ``ejecta_mass_t`` over ``time``; ``status`` (ok, failed,
+cancelled, pending, running) and ``failure_reason`` strings.  NaN where a
+job did not finish.  Written compressed (netCDF4, zlib) and atomically.
+"""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import xarray as xr
+
+from . import __version__
+from .diagnostics import EJECTA_VELOCITY_GRID
+from .io.particles import write_netcdf
+
+FINAL_VARIABLES = {
+    "beta": ("1", "momentum transfer efficiency at the end time (surface normal)"),
+    "beta_along_impact": ("1", "momentum transfer efficiency along the incoming direction, end time"),
+    "ejecta_mass": ("kg", "ejecta mass (v_z >= escape velocity) at the end time"),
+    "crater_radius": ("m", "crater radius at the end time"),
+    "crater_depth": ("m", "crater depth at the end time"),
+    "mass_error": ("1", "relative error of the total mass"),
+    "momentum_error": ("1", "relative error of the total momentum"),
+    "energy_error": ("1", "relative error of the total energy"),
+}
+
+
+def _dims(camp):
+    from .campaign import DIM_UNITS
+    dims, coords = [], {}
+    for name, (t, k), values in camp.axes:
+        dims.append(name)
+        unit = DIM_UNITS.get(name, SCHEMA_UNIT(t, k))
+        vals = np.array(values, dtype=object if isinstance(values[0], str) else float)
+        coords[name] = (name, vals, {"units": unit, "long_name": f"{t}.{k}"})
+    if camp.zip_axes:
+        dims.append("zip")
+        coords["zip"] = ("zip", np.arange(len(camp.zip_axes[0][2])), {"long_name": "index along the zipped axes"})
+        for name, (t, k), values in camp.zip_axes:
+            vals = np.array(values, dtype=object if isinstance(values[0], str) else float)
+            coords[name] = ("zip", vals, {"units": DIM_UNITS.get(name, SCHEMA_UNIT(t, k)), "long_name": f"{t}.{k}"})
+    return dims, coords
+
+
+def SCHEMA_UNIT(t, k):
+    from .scene import SCHEMA
+    u = SCHEMA[t][k].unit
+    return {"-": "1", "m/s": "m s-1", "kg/m^3": "kg m-3", "deg": "degree"}.get(u, u)
+
+
+def _index(camp, job):
+    idx = []
+    for name, _, values in camp.axes:
+        idx.append(values.index(job.params[name]))
+    if camp.zip_axes:
+        name, _, values = camp.zip_axes[0]
+        idx.append(values.index(job.params[name]))
+    return tuple(idx)
+
+
+def reduce_campaign(camp, write=True):
+    """campaign.nc from the job folders (finished or not); returns the Dataset."""
+    from .campaign import read_status
+    dims, coords = _dims(camp)
+    shape = tuple(len(coords[d][1]) for d in dims)
+    finals = {k: np.full(shape, np.nan) for k in FINAL_VARIABLES}
+    wall = np.full(shape, np.nan)
+    steps = np.full(shape, np.nan)
+    status = np.full(shape, "pending", dtype=object)
+    reason = np.full(shape, "", dtype=object)
+    job_ids = np.full(shape, "", dtype=object)
+    cum = np.full(shape + (EJECTA_VELOCITY_GRID.size,), np.nan)
+    series = {}
+    for job in camp.jobs:
+        i = _index(camp, job)
+        job_ids[i] = job.id
+        d = camp.job_dir(job)
+        state, why = read_status(d) if d.exists() else ("pending", "")
+        status[i], reason[i] = state, why
+        if state != "ok":
+            continue
+        with xr.open_dataset(d / "summary.nc") as s:
+            for k in FINAL_VARIABLES:
+                finals[k][i] = float(s[k].values[-1])
+            cum[i] = s["ejecta_mass_cumulative"].values[-1]
+            wall[i] = float(s.attrs["wall_time_s"])
+            steps[i] = float(s.attrs["steps"])
+            series[i] = (s["time"].values, s["beta"].values, s["ejecta_mass"].values)
+    times = np.unique(np.round(np.concatenate([v[0] for v in series.values()]), 12)) if series else np.zeros(1)
+    beta_t = np.full(shape + (times.size,), np.nan)
+    ej_t = np.full(shape + (times.size,), np.nan)
+    for i, (t, b, e) in series.items():
+        inside = (times >= t[0] - 1e-12) & (times <= t[-1] + 1e-12)
+        beta_t[i][inside] = np.interp(times[inside], t, b)
+        ej_t[i][inside] = np.interp(times[inside], t, e)
+    dv = {k: (dims, finals[k], {"units": u, "long_name": ln}) for k, (u, ln) in FINAL_VARIABLES.items()}
+    dv["wall_time"] = (dims, wall, {"units": "s", "long_name": "wall-clock time of the job"})
+    dv["steps"] = (dims, steps, {"units": "1", "long_name": "time steps of the job"})
+    dv["ejecta_mass_cumulative"] = (dims + ["ejecta_velocity"], cum,
+                                    {"units": "kg", "long_name": "cumulative ejecta mass M(>v) at the end time"})
+    dv["beta_t"] = (dims + ["time"], beta_t, {"units": "1", "long_name": "beta(t) on the common time grid"})
+    dv["ejecta_mass_t"] = (dims + ["time"], ej_t, {"units": "kg", "long_name": "ejecta mass(t)"})
+    dv["status"] = (dims, status.astype(str), {"long_name": "job state: ok, failed, cancelled, pending, running"})
+    dv["failure_reason"] = (dims, reason.astype(str), {"long_name": "why a job failed or was cancelled"})
+    dv["job_id"] = (dims, job_ids.astype(str), {"long_name": "job folder under jobs/"})
+    coords = dict(coords)
+    coords["ejecta_velocity"] = ("ejecta_velocity", EJECTA_VELOCITY_GRID,
+                                 {"units": "m s-1", "long_name": "ejecta velocity threshold v_z"})
+    coords["time"] = ("time", times, {"units": "s", "long_name": "simulated time"})
+    ds = xr.Dataset(dv, coords=coords)
+    ds.attrs.update(
+        campaign=str(camp.path), impactflow_version=__version__,
+        provenance=json.dumps(dict(version=__version__, campaign=str(camp.path.resolve()),
+                                   identity=camp.identity, execution=camp.execution,
+                                   base_scene=camp.base_scene)),
+        jobs=len(camp.jobs), jobs_ok=int(np.sum(status == "ok")), jobs_failed=int(np.sum(status == "failed")))
+    if write:
+        enc = {k: {"zlib": True, "complevel": 4} for k, v in ds.data_vars.items() if v.dtype.kind == "f"}
+        write_netcdf(ds, camp.output / "campaign.nc", encoding=enc)
+    return ds
