@@ -22,8 +22,9 @@ def _user_errors():
     from .materials import MaterialError
     from .run import RunError
     from .scene import SceneError
+    from .campaign import CampaignError
     from .verification.registry import VerificationError
-    return (MaterialError, VerificationError, SceneError, RunError)
+    return (MaterialError, VerificationError, SceneError, RunError, CampaignError)
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
@@ -128,6 +129,74 @@ def run_cmd(scene_file, output, overrides, restart, keys):
                f"beta={b[-1]:.4f} ejecta_mass={float(ds['ejecta_mass'][-1]):.4g} kg "
                f"crater_depth={float(ds['crater_depth'][-1]):.3g} m energy_error={float(ds['energy_error'][-1]):.2e} "
                f"wall_s={ds.attrs['wall_time_s']:.1f}")
+
+
+def _load_campaign(campaign_file, output):
+    from .campaign import load_campaign
+    try:
+        return load_campaign(campaign_file, output=output)
+    except _user_errors() as exc:
+        raise UsageFailure(str(exc)) from None
+
+
+@main.command("sweep")
+@click.argument("campaign_file", type=click.Path(dir_okay=False))
+@click.option("--output", type=click.Path(file_okay=False), default=None,
+              help="Campaign folder (default: next to the campaign file, named after it).")
+@click.option("--dry-run", is_flag=True, help="Print the job table and a cost estimate; run nothing.")
+@click.option("--rerun-failed", is_flag=True, help="Also run the jobs that failed before.")
+@click.option("--workers", type=int, default=None, help="Worker processes (default: execution.workers).")
+@click.option("--threads-per-job", type=int, default=None, help="numba threads per job (NUMBA_NUM_THREADS).")
+@click.option("--scheduler", default=None, metavar="ADDRESS", help="Use an existing dask scheduler.")
+def sweep_cmd(campaign_file, output, dry_run, rerun_failed, workers, threads_per_job, scheduler):
+    """Run every job of CAMPAIGN_FILE that is not done, on dask; reduce into campaign.nc."""
+    from .campaign import cost_estimate, job_table, sweep
+    camp = _load_campaign(campaign_file, output)
+    if dry_run:
+        est = cost_estimate(camp)
+        for (jid, params, state, _), c in zip(job_table(camp), est):
+            click.echo(f"{jid}  {state:9s} ~{c:8.1f} core-s  " + "  ".join(f"{k}={v}" for k, v in params.items()))
+        w = workers or camp.execution["workers"]
+        click.echo(f"# {len(camp.jobs)} jobs, estimated {sum(est):.0f} core-s, about {sum(est) / w:.0f} s on {w} workers")
+        return
+    try:
+        ds = sweep(camp, echo=click.echo, rerun_failed=rerun_failed, workers=workers,
+                   threads_per_job=threads_per_job, scheduler=scheduler)
+    except _user_errors() as exc:
+        raise UsageFailure(str(exc)) from None
+    except KeyboardInterrupt:
+        sys.exit(130)
+    click.echo(f"sweep {campaign_file} jobs={ds.attrs['jobs']} ok={ds.attrs['jobs_ok']} "
+               f"failed={ds.attrs['jobs_failed']} -> {camp.output / 'campaign.nc'}")
+
+
+@main.command("status")
+@click.argument("campaign_file", type=click.Path(dir_okay=False))
+@click.option("--output", type=click.Path(file_okay=False), default=None, help="Campaign folder.")
+def status_cmd(campaign_file, output):
+    """List the jobs of CAMPAIGN_FILE: done, failed (with the reason), pending, running."""
+    from .campaign import job_table
+    camp = _load_campaign(campaign_file, output)
+    counts = {}
+    for jid, params, state, reason in job_table(camp):
+        counts[state] = counts.get(state, 0) + 1
+        extra = f"  ({reason})" if reason and state != "ok" else ""
+        click.echo(f"{jid}  {state:9s} " + "  ".join(f"{k}={v}" for k, v in params.items()) + extra)
+    click.echo("# " + ", ".join(f"{k}: {v}" for k, v in sorted(counts.items())))
+
+
+@main.command("report")
+@click.argument("source", type=click.Path(dir_okay=False, exists=True))
+@click.option("--output", type=click.Path(file_okay=False), default=None, help="Report folder (default: CAMPAIGN/report).")
+def report_cmd(source, output):
+    """Figures and a Markdown report from a campaign file or its campaign.nc."""
+    from .report import make_report
+    try:
+        files = make_report(source, output)
+    except _user_errors() as exc:
+        raise UsageFailure(str(exc)) from None
+    for f in files:
+        click.echo(str(f))
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -214,7 +214,8 @@ def build(s):
         r_p = (3.0 * M / (4.0 * math.pi * rho_p)) ** (1.0 / 3.0)
     M_eff = M if dim == 3 else math.pi * r_p ** 2 * rho_p  # 2-D: per metre of depth
     g = lattice(res["lattice"], dim, dxp, [-r_p] * dim, [r_p] * dim)
-    g[:, -1] -= np.mean(g[:, -1]) - 0.0  # centre the lattice vertically
+    if g.shape[0]:
+        g[:, -1] -= np.mean(g[:, -1])  # centre the lattice vertically
     xp = g[np.sum(g ** 2, axis=1) <= r_p * r_p]
     if xp.shape[0] == 0:
         xp = np.zeros((1, dim))

@@ -1,0 +1,146 @@
+"""`impactflow report CAMPAIGN.toml|campaign.nc`: PNG figures and a Markdown report.
+
+Figures (matplotlib, Agg): beta versus distention (a curve per velocity and
+angle), cumulative ejecta mass versus velocity, beta(t), ejecta mass versus
+alpha_0, beta against wall time where the campaign sweeps resolution, and a
+failure map; ``report.md`` links them (relative paths) and lists the jobs
+and the provenance.  Works from campaign.nc alone.
+"""
+from __future__ import annotations
+
+import itertools
+import json
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+
+def _series_dims(ds, along):
+    """The dims other than `along` (and the per-point dims), for one curve per combination."""
+    return [d for d in ds["beta"].dims if d != along]
+
+
+def _label(sel):
+    return ", ".join(f"{k}={v:g}" if isinstance(v, (int, float, np.floating)) else f"{k}={v}"
+                     for k, v in sel.items()) or "all"
+
+
+def _combos(ds, dims):
+    return [dict(zip(dims, vals)) for vals in itertools.product(*[ds[d].values.tolist() for d in dims])]
+
+
+def make_report(source, outdir=None):
+    """Write figures and report.md; returns the list of written files."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    source = Path(source)
+    if source.suffix == ".toml":
+        from .campaign import load_campaign
+        from .reduce import reduce_campaign
+        camp = load_campaign(source)
+        nc = camp.output / "campaign.nc"
+        if not nc.is_file():
+            reduce_campaign(camp)
+        folder = camp.output
+    else:
+        nc = source
+        folder = source.parent
+    outdir = Path(outdir) if outdir else folder / "report"
+    outdir.mkdir(parents=True, exist_ok=True)
+    ds = xr.load_dataset(nc)
+    written = []
+
+    def save(fig, name):
+        path = outdir / name
+        fig.savefig(path, dpi=110, bbox_inches="tight")
+        plt.close(fig)
+        written.append(path)
+        return name
+
+    figs = []
+    if "alpha0" in ds["beta"].dims:
+        others = _series_dims(ds, "alpha0")
+        fig, ax = plt.subplots(figsize=(5.5, 4))
+        for sel in _combos(ds, others):
+            y = ds["beta"].sel(sel)
+            ax.plot(ds["alpha0"], y, "o-", label=_label(sel))
+        ax.set_xlabel("initial distention alpha_0")
+        ax.set_ylabel("beta (momentum transfer)")
+        ax.set_title("beta versus distention")
+        ax.legend(fontsize=7)
+        figs.append(("beta versus distention", save(fig, "beta_vs_distention.png")))
+        fig, ax = plt.subplots(figsize=(5.5, 4))
+        for sel in _combos(ds, others):
+            ax.plot(ds["alpha0"], ds["ejecta_mass"].sel(sel), "o-", label=_label(sel))
+        ax.set_xlabel("initial distention alpha_0")
+        ax.set_ylabel("ejecta mass (kg)")
+        ax.set_yscale("symlog", linthresh=1.0)
+        ax.legend(fontsize=7)
+        figs.append(("ejecta mass versus distention", save(fig, "ejecta_vs_distention.png")))
+    point_dims = list(ds["beta"].dims)
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    for sel in _combos(ds, point_dims):
+        y = ds["ejecta_mass_cumulative"].sel(sel).values
+        if np.all(~np.isfinite(y)) or not np.any(y > 0):
+            continue
+        ax.loglog(ds["ejecta_velocity"], np.where(y > 0, y, np.nan), label=_label(sel))
+    ax.set_xlabel("ejection velocity v_z (m/s)")
+    ax.set_ylabel("cumulative ejecta mass M(>v) (kg)")
+    ax.legend(fontsize=7)
+    figs.append(("cumulative ejecta mass versus velocity", save(fig, "ejecta_cumulative.png")))
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    for sel in _combos(ds, point_dims):
+        ax.plot(ds["time"], ds["beta_t"].sel(sel), label=_label(sel))
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("beta(t)")
+    ax.legend(fontsize=7)
+    figs.append(("beta(t)", save(fig, "beta_t.png")))
+    if "resolution" in ds["beta"].dims:
+        fig, ax = plt.subplots(figsize=(5.5, 4))
+        others = _series_dims(ds, "resolution")
+        for sel in _combos(ds, others):
+            sub = ds.sel(sel)
+            ref = sub["beta"].values[-1]
+            err = np.abs(sub["beta"].values - ref)
+            ax.loglog(sub["wall_time"].values[:-1], np.maximum(err[:-1], 1e-12), "o-", label=_label(sel))
+        ax.set_xlabel("wall time (s)")
+        ax.set_ylabel("|beta - beta(finest)|")
+        ax.set_title("error against run time (resolution ladder)")
+        ax.legend(fontsize=7)
+        figs.append(("error against run time", save(fig, "error_vs_walltime.png")))
+    fig, ax = plt.subplots(figsize=(5.5, 2 + 0.25 * ds["status"].size))
+    codes = {"ok": 0, "failed": 1, "cancelled": 2, "pending": 3, "running": 4}
+    flat = ds["status"].values.reshape(-1)
+    labels = [_label(sel) for sel in _combos(ds, point_dims)]
+    ax.barh(range(flat.size), [1] * flat.size, color=[["tab:green", "tab:red", "tab:orange", "tab:gray",
+                                                        "tab:blue"][codes.get(s, 3)] for s in flat])
+    ax.set_yticks(range(flat.size), [f"{lab}: {s}" for lab, s in zip(labels, flat)], fontsize=7)
+    ax.set_xticks([])
+    ax.set_title("job status")
+    figs.append(("failure map", save(fig, "status.png")))
+
+    lines = [f"# Campaign report: {Path(ds.attrs.get('campaign', nc)).name}", "",
+             f"{ds.attrs.get('jobs', flat.size)} jobs, {ds.attrs.get('jobs_ok', '?')} ok, "
+             f"{ds.attrs.get('jobs_failed', '?')} failed.", ""]
+    for title, name in figs:
+        lines += [f"## {title}", "", f"![{title}]({name})", ""]
+    lines += ["## Jobs", "", "| point | status | beta | ejecta mass (kg) | wall time (s) | reason |",
+              "|---|---|---|---|---|---|"]
+    for sel, lab in zip(_combos(ds, point_dims), labels):
+        pt = ds.sel(sel)
+        lines.append(f"| {lab} | {str(pt['status'].values)} | {float(pt['beta']):.4f} | "
+                     f"{float(pt['ejecta_mass']):.4g} | {float(pt['wall_time']):.1f} | "
+                     f"{str(pt['failure_reason'].values)} |")
+    prov = json.loads(ds.attrs.get("provenance", "{}"))
+    lines += ["", "## Provenance", "", "| key | value |", "|---|---|"]
+    for k, v in prov.items():
+        if k != "base_scene":
+            lines.append(f"| {k} | {json.dumps(v) if not isinstance(v, str) else v} |")
+    lines.append(f"| base scene | `{json.dumps(prov.get('base_scene', {}), sort_keys=True)}` |")
+    md = outdir / "report.md"
+    md.write_text("\n".join(lines) + "\n")
+    written.append(md)
+    return written
