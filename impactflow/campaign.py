@@ -308,8 +308,12 @@ def run_job(job):
     Importable and picklable, so dask (or anything) can call it.  Continues
     from the job's restart file when a previous attempt was interrupted.
     """
+    import numba
     from .engine.simulation import SimulationError
     from .run import run_scene
+    # numba re-reads NUMBA_NUM_THREADS whenever it compiles and refuses a value that
+    # differs from its running thread pool; pin the variable to the pool's size
+    os.environ["NUMBA_NUM_THREADS"] = str(numba.config.NUMBA_NUM_THREADS)
     d = Path(job["dir"])
     tries = 1
     if (d / "status.json").is_file():
@@ -390,7 +394,9 @@ def _warm_up(camp, echo):
         if key in seen:
             continue
         seen.add(key)
-        Simulation(st.particles, st.materials, st.physics).step()
+        sim = Simulation(st.particles, st.materials, st.physics)
+        sim.step()
+        sim.totals()
     echo(f"# kernels compiled or loaded for {len(seen)} physics combination(s) in {time.perf_counter() - t0:.1f} s")
 
 

@@ -1,0 +1,228 @@
+"""Campaign runner: grid expansion, job ids, validation, dask execution, resume, reduction, report."""
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+from click.testing import CliRunner
+
+from impactflow.campaign import CampaignError, job_id, load_campaign, make_jobqueue_cluster, read_status, sweep
+from impactflow.cli import main
+
+SCENE = """
+[scene.target]
+shape = "half-sphere"
+radius = 1.0
+material = "basalt"
+[scene.projectile]
+material = "aluminium"
+radius = 0.1
+velocity = 2000.0
+angle = 90.0
+impact_point = [0.0]
+[scene.resolution]
+spacing = 0.1
+[scene.run]
+dimension = 2
+end_time = 1.0e-4
+output_every = 2.5e-5
+escape_velocity = 5.0
+"""
+
+
+def write(tmp_path, body, name="c.toml", scene=SCENE):
+    p = tmp_path / name
+    top, _, rest = body.partition("[")  # top-level keys must come before the first table
+    p.write_text(top + scene + "\n" + ("[" + rest if rest else ""))
+    return p
+
+
+def test_grid_expansion_and_zip(tmp_path):
+    c = load_campaign(write(tmp_path, """
+[sweep]
+alpha0 = [1.0, 1.5]
+velocity = [1000.0, 2000.0, 3000.0]
+[sweep.zip]
+angle = [90.0, 60.0]
+end_time = [1.0e-4, 2.0e-4]
+"""))
+    assert len(c.jobs) == 2 * 3 * 2
+    pairs = {(j.params["angle"], j.params["end_time"]) for j in c.jobs}
+    assert pairs == {(90.0, 1.0e-4), (60.0, 2.0e-4)}  # zipped axes vary together
+    assert {j.scene["projectile"]["velocity"] for j in c.jobs} == {1000.0, 2000.0, 3000.0}
+    assert len({j.id for j in c.jobs}) == 12
+
+
+def test_job_id_depends_on_physics_only(tmp_path):
+    c = load_campaign(write(tmp_path, "[sweep]\nalpha0 = [1.0]\n"))
+    s = c.jobs[0].scene
+    same = json.loads(json.dumps(s))
+    assert job_id(same) == c.jobs[0].id
+    same["run"]["snapshot_every"] = 3  # cosmetic
+    assert job_id(same) == c.jobs[0].id
+    other = json.loads(json.dumps(s))
+    other["projectile"]["velocity"] = 2001.0
+    assert job_id(other) != c.jobs[0].id
+    # the same physics from another file gives the same id
+    c2 = load_campaign(write(tmp_path, "[sweep]\nalpha0 = [1.0, 3.0]\n", name="d.toml"))
+    assert c2.jobs[0].id == c.jobs[0].id
+
+
+@pytest.mark.parametrize("body, words", [
+    ("[sweep]\nalpha0 = []\n", ["alpha0", "no values"]),
+    ("[sweep]\nalpha0 = [1.0, 1.0]\n", ["duplicate"]),
+    ("[sweep]\nalpha_0 = [1.0]\n", ["alpha_0", "did you mean 'alpha0'"]),
+    ("[sweep]\nmaterial = ['ice']\n", ["ambiguous", "target.material", "projectile.material"]),
+    ("[sweep]\nalpha0 = [0.5]\n", ["target.alpha0", ">= 1", "c.toml"]),
+    ("[sweep]\nangle = [120.0]\n", ["projectile.angle", "(0, 90]"]),
+    ("[sweep]\nalpha0 = [1.0]\n[sweep.zip]\nangle = [90.0]\nvelocity = [1.0, 2.0]\n", ["equal lengths"]),
+    ("[sweeps]\nalpha0 = [1.0]\n", ["sweeps", "did you mean 'sweep'"]),
+    ("output = '../elsewhere'\n[sweep]\nalpha0 = [1.0]\n", ["escapes"]),
+    ("[sweep]\nalpha0 = [1.0]\n[execution]\nworkerz = 2\n", ["execution.workerz", "workers"]),
+    ("[sweep]\nalpha0 = [1.0]\n[cluster]\nkind = 'lsf'\n", ["cluster.kind", "slurm"]),
+])
+def test_bad_campaign_is_rejected(tmp_path, body, words):
+    path = write(tmp_path, body)
+    with pytest.raises(CampaignError) as exc:
+        load_campaign(path)
+    for w in words:
+        assert w in str(exc.value)
+    r = CliRunner().invoke(main, ["sweep", str(path)])
+    assert r.exit_code == 2 and "Traceback" not in r.output
+    assert not (tmp_path / "c").exists()  # nothing computed, no folder
+
+
+def test_folder_of_another_campaign_is_refused(tmp_path):
+    a = load_campaign(write(tmp_path, "[sweep]\nalpha0 = [1.0]\n"), output=tmp_path / "out")
+    from impactflow.campaign import prepare_store
+    prepare_store(a)
+    b = load_campaign(write(tmp_path, "[sweep]\nvelocity = [1000.0]\n", name="e.toml"), output=tmp_path / "out")
+    with pytest.raises(CampaignError, match="another campaign"):
+        prepare_store(b)
+
+
+def _png(path):
+    return Path(path).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_sweep_end_to_end_status_and_report(tmp_path):
+    path = write(tmp_path, "[sweep]\nalpha0 = [1.0, 1.5]\nvelocity = [1500.0, 2000.0]\n[execution]\nworkers = 2\n")
+    out = tmp_path / "camp"
+    r = CliRunner().invoke(main, ["sweep", str(path), "--output", str(out)])
+    assert r.exit_code == 0, r.output
+    ds = xr.open_dataset(out / "campaign.nc")
+    assert ds["beta"].dims == ("alpha0", "velocity")
+    assert ds["velocity"].attrs["units"] == "m s-1" and ds["alpha0"].attrs["units"] == "1"
+    assert ds["ejecta_mass_cumulative"].dims == ("alpha0", "velocity", "ejecta_velocity")
+    assert ds["beta_t"].dims == ("alpha0", "velocity", "time")
+    for v in ("beta", "beta_along_impact", "ejecta_mass", "crater_radius", "crater_depth", "wall_time",
+              "energy_error", "momentum_error", "mass_error"):
+        assert "units" in ds[v].attrs
+    assert (ds["status"] == "ok").all() and np.isfinite(ds["beta"]).all()
+    assert "provenance" in ds.attrs
+    ds.close()
+    r = CliRunner().invoke(main, ["status", str(path), "--output", str(out)])
+    assert r.exit_code == 0 and "ok: 4" in r.output
+    # a second sweep runs nothing
+    r = CliRunner().invoke(main, ["sweep", str(path), "--output", str(out)])
+    assert "0 to run" in r.output
+    r = CliRunner().invoke(main, ["report", str(out / "campaign.nc")])
+    assert r.exit_code == 0, r.output
+    pngs = sorted((out / "report").glob("*.png"))
+    assert {p.name for p in pngs} >= {"beta_vs_distention.png", "ejecta_cumulative.png", "beta_t.png",
+                                      "ejecta_vs_distention.png", "status.png"}
+    assert all(_png(p) for p in pngs)
+    md = (out / "report" / "report.md").read_text()
+    assert "](beta_vs_distention.png)" in md and "Provenance" in md
+
+
+def test_failed_and_crashed_jobs_are_recorded_while_others_finish(tmp_path):
+    path = write(tmp_path, "[sweep]\nalpha0 = [1.0, 1.5, 3.0]\n[execution]\nworkers = 2\nmax_tries = 2\n")
+    camp = load_campaign(path, output=tmp_path / "camp")
+    sys.path.insert(0, str(Path(__file__).parent.parent))
+    from tests.campaign_jobs import raise_or_crash
+    ds = sweep(camp, echo=lambda *a: None, job_fn=raise_or_crash)
+    st = {float(a): str(s) for a, s in zip(ds["alpha0"].values, ds["status"].values)}
+    assert st == {1.0: "ok", 1.5: "failed", 3.0: "failed"}
+    reasons = {float(a): str(r) for a, r in zip(ds["alpha0"].values, ds["failure_reason"].values)}
+    assert "injected failure" in reasons[1.5]
+    assert "KilledWorker" in reasons[3.0] or "worker" in reasons[3.0].lower()
+    assert np.isnan(ds["beta"].sel(alpha0=1.5)) and np.isfinite(ds["beta"].sel(alpha0=1.0))
+
+
+def test_resume_after_sigkill_equals_an_uninterrupted_run(tmp_path):
+    body = "[sweep]\nalpha0 = [1.0, 1.5, 2.0]\n[execution]\nworkers = 1\n"
+    path = write(tmp_path, body)
+    full = tmp_path / "full"
+    sweep(load_campaign(path, output=full), echo=lambda *a: None)
+    killed = tmp_path / "killed"
+    proc = subprocess.Popen([sys.executable, "-m", "impactflow.cli", "sweep", str(path), "--output", str(killed)],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    camp = load_campaign(path, output=killed)
+    t0 = time.time()
+    while time.time() - t0 < 240:
+        if killed.exists() and any(read_status(camp.job_dir(j))[0] == "ok" for j in camp.jobs
+                                   if camp.job_dir(j).exists()):
+            break
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    done = {j.id: (camp.job_dir(j) / "summary.nc").stat().st_mtime for j in camp.jobs
+            if read_status(camp.job_dir(j))[0] == "ok"}
+    assert 1 <= len(done) < 3
+    ds = sweep(camp, echo=lambda *a: None)
+    for jid, mtime in done.items():
+        assert (killed / "jobs" / jid / "summary.nc").stat().st_mtime == mtime  # not rerun
+    ref = xr.open_dataset(full / "campaign.nc")
+    for v in ("beta", "beta_along_impact", "ejecta_mass", "ejecta_mass_cumulative", "beta_t", "crater_depth",
+              "steps"):
+        np.testing.assert_array_equal(ds[v].values, ref[v].values)
+    # the conservation errors are parallel reductions: equal to round-off
+    np.testing.assert_allclose(ds["energy_error"].values, ref["energy_error"].values, rtol=1e-9)
+    ref.close()
+
+
+def _free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_existing_dask_scheduler(tmp_path):
+    port = _free_port()
+    env = dict(os.environ, NUMBA_NUM_THREADS="1")
+    sched = subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
+                              "--port", str(port), "--dashboard-address", ":0"],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    worker = None
+    try:
+        worker = subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", f"tcp://127.0.0.1:{port}",
+                                   "--nthreads", "1", "--nworkers", "1", "--no-dashboard"], env=env,
+                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+        path = write(tmp_path, "[sweep]\nalpha0 = [1.0, 1.5]\n")
+        camp = load_campaign(path, output=tmp_path / "camp")
+        ds = sweep(camp, echo=lambda *a: None, scheduler=f"tcp://127.0.0.1:{port}")
+        assert (ds["status"] == "ok").all()
+    finally:
+        for p in (worker, sched):
+            if p is not None:
+                os.killpg(p.pid, signal.SIGTERM)
+                p.wait(timeout=30)
+
+
+@pytest.mark.parametrize("kind, marker", [("slurm", "#SBATCH -p normal"), ("pbs", "#PBS -q normal")])
+def test_jobqueue_cluster_job_script(kind, marker):
+    cluster = make_jobqueue_cluster(dict(kind=kind, queue="normal", cores=8, processes=8, memory="16GB",
+                                         walltime="01:00:00"), threads_per_job=1)
+    try:
+        script = cluster.job_script()
+    finally:
+        cluster.close()
+    assert marker in script and "export NUMBA_NUM_THREADS=1" in script and "--nworkers 8" in script
