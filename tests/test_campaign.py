@@ -226,3 +226,18 @@ def test_jobqueue_cluster_job_script(kind, marker):
     finally:
         cluster.close()
     assert marker in script and "export NUMBA_NUM_THREADS=1" in script and "--nworkers 8" in script
+
+
+def test_smoke_campaign_end_to_end_and_analysis_script(tmp_path):
+    """campaigns/smoke.toml as CI runs it: sweep, report, and the analysis script on campaign.nc."""
+    root = Path(__file__).parent.parent
+    out = tmp_path / "smoke"
+    r = CliRunner().invoke(main, ["sweep", str(root / "campaigns" / "smoke.toml"), "--output", str(out)])
+    assert r.exit_code == 0, r.output
+    r = CliRunner().invoke(main, ["report", str(out / "campaign.nc")])
+    assert r.exit_code == 0, r.output
+    png = tmp_path / "b.png"
+    done = subprocess.run([sys.executable, str(root / "analysis" / "beta_vs_distention.py"), str(out / "campaign.nc"),
+                           str(png)], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert _png(png)

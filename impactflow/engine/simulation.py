@@ -280,7 +280,7 @@ class Simulation:
                              self.f_porous, self.dt_table)
         if ph.strength:
             alpha_0 = self.pt.alpha_0 if self.porous else None
-            solid_rates(p.mat, self.mt.mu, self.mt.K, self.mt.Y0, p.rho, p.h, self.P, p.S,
+            solid_rates(p.mat, self.mt.mu, self.mt.K, self.mt.Y0, self.mt.e_melt, p.e, p.rho, p.h, self.P, p.S,
                         self.epsdot, self.rot, r["S"], self.f_porous, p.D13, p.n_active, p.flaw_start,
                         p.flaw_eps, p.n_flaws, r.get("D13"), p.alpha, r.get("alpha"), alpha_0,
                         ph.courant, self.dt_table)

@@ -35,6 +35,10 @@ from .stepping import CRIT_DAMAGE, CRIT_STRESS
 # radial return capped S anyway), and of D^(1/3) for damage. Fully damaged
 # particles carry no stress and do not limit the step through S.
 STRESS_FLOOR_FRACTION = 1.0
+# particles on the yield surface (sqrt(3 J2) >= this fraction of Y) do not
+# limit the step through S either: radial return bounds S there, and the
+# fast, hot, fractured ejecta otherwise held 3-D impacts to ~1e-2 of Courant
+PLASTIC_FRACTION = 0.99
 DAMAGE_FLOOR = 0.1
 
 
@@ -110,12 +114,13 @@ def artificial_stress(P, Smom, rho, eps, out):
 
 
 @njit(cache=True, parallel=True)
-def solid_rates(mat, mu, K, Y0, rho, h, P, S, epsdot, rot, dS, f_porous,
+def solid_rates(mat, mu, K, Y0, e_melt, e, rho, h, P, S, epsdot, rot, dS, f_porous,
                 D13, n_active, flaw_start, flaw_eps, n_flaws, dD13, alpha, dalpha, alpha_0,
                 courant, dt_table):
     """Strength and fracture rates of every particle.
 
-    Writes dS (N,d,d) Pa/s, times f_porous (eq 3.12) when given (the
+    e (J/kg) and e_melt (per material) give the melt-softened yield stress
+    for the plastic test of the stress criterion.  Writes dS (N,d,d) Pa/s, times f_porous (eq 3.12) when given (the
     S_mom : epsdot / rho heating is added to de by `rates.pair_rates`, from
     the uncorrected velocity gradient, so that total energy is conserved with
     the gradient correction on too); with
@@ -142,7 +147,9 @@ def solid_rates(mat, mu, K, Y0, rho, h, P, S, epsdot, rot, dS, f_porous,
             for b in range(d):
                 s_abs += S[i, a, b] * S[i, a, b]
                 ds_abs += dS[i, a, b] * dS[i, a, b]
-        if ds_abs > 0.0 and not (D13 is not None and D13[i] >= 1.0):
+        Y = strength.yield_stress(Y0[k], e[i], e_melt[k])
+        plastic = math.sqrt(3.0 * strength.second_invariant(S[i])) >= PLASTIC_FRACTION * Y
+        if ds_abs > 0.0 and not plastic and not (D13 is not None and D13[i] >= 1.0):
             floor = STRESS_FLOOR_FRACTION * Y0[k] if Y0[k] > 0.0 else STRESS_FLOOR_FRACTION * mu[k]
             dt_table[i, CRIT_STRESS] = courant * (math.sqrt(s_abs) + floor) / math.sqrt(ds_abs)
         else:
