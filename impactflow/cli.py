@@ -39,9 +39,28 @@ def main():
 @click.option("--resolution", type=int, default=None, help="Problem resolution (particle count or particles per axis).")
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE", help="Override a problem parameter (repeatable).")
 @click.option("--output", type=click.Path(dir_okay=False), default=None, help="Write the final particles to this netCDF file.")
-def verify(name, list_, resolution, overrides, output):
+@click.option("--convergence", is_flag=True, help="Run a resolution ladder (>= 4 levels): table, fitted order, figures.")
+@click.option("--levels", default=None, metavar="N1,N2,...", help="Resolutions of the ladder (default per problem).")
+@click.option("--courant-ladder", default=None, metavar="C1,C2,...",
+              help="At fixed resolution: error against the Courant number.")
+@click.option("--output-dir", type=click.Path(file_okay=False), default=None,
+              help="Folder of the ladder's figures, table and convergence.nc (default: convergence-NAME).")
+def verify(name, list_, resolution, overrides, output, convergence, levels, courant_ladder, output_dir):
     """Run the verification problem NAME against its analytic solution."""
     from . import verification
+    if name and (convergence or courant_ladder):
+        from .verification.convergence import run_ladder, write_ladder
+        try:
+            lv = [int(x) for x in levels.split(",")] if levels else None
+            cl = [float(x) for x in courant_ladder.split(",")] if courant_ladder else None
+            ds = run_ladder(name, lv, overrides, courant=cl, echo=click.echo)
+        except ValueError as exc:
+            raise UsageFailure(str(exc)) from None
+        files, table = write_ladder(ds, output_dir or f"convergence-{name}")
+        click.echo(table)
+        for f in files:
+            click.echo(str(f))
+        return
     if list_ or not name:
         for pname, prob in sorted(verification.PROBLEMS.items()):
             click.echo(f"{pname:14s} {prob.description}")

@@ -120,6 +120,8 @@ def reduce_campaign(camp, write=True):
                                  {"units": "m s-1", "long_name": "ejecta velocity threshold v_z"})
     coords["time"] = ("time", times, {"units": "s", "long_name": "simulated time"})
     ds = xr.Dataset(dv, coords=coords)
+    if "resolution" in dims and ds.sizes["resolution"] >= 3:
+        _add_richardson(ds, camp)
     ds.attrs.update(
         campaign=str(camp.path), impactflow_version=__version__,
         provenance=json.dumps(dict(version=__version__, campaign=str(camp.path.resolve()),
@@ -130,3 +132,25 @@ def reduce_campaign(camp, write=True):
         enc = {k: {"zlib": True, "complevel": 4} for k, v in ds.data_vars.items() if v.dtype.kind == "f"}
         write_netcdf(ds, camp.output / "campaign.nc", encoding=enc)
     return ds
+
+
+def _add_richardson(ds, camp):
+    """beta and ejecta mass extrapolated in the spacing h ~ N^(-1/d) over the resolution axis (3 finest)."""
+    from .verification.convergence import richardson
+    dim = camp.base_scene["run"]["dimension"]
+    h = np.asarray(ds["resolution"].values, float) ** (-1.0 / dim)
+    for var in ("beta", "ejecta_mass"):
+        da = ds[var]
+        other = [d for d in da.dims if d != "resolution"]
+        moved = da.transpose(*other, "resolution").values
+        ext = np.full(moved.shape[:-1], np.nan)
+        est = np.full(moved.shape[:-1], np.nan)
+        order = np.full(moved.shape[:-1], np.nan)
+        for idx in np.ndindex(*moved.shape[:-1]):
+            ext[idx], est[idx], order[idx] = richardson(h, moved[idx])
+        units = da.attrs.get("units", "1")
+        ds[f"{var}_extrapolated"] = (other, ext, {"units": units, "long_name": f"Richardson-extrapolated {var}"})
+        ds[f"{var}_error_estimate"] = (other, est, {"units": units,
+                                                    "long_name": f"|{var}_extrapolated - {var}(finest)|"})
+        ds[f"{var}_observed_order" if var != "beta" else "observed_order"] = (
+            other, order, {"units": "1", "long_name": f"observed convergence order of {var} in the spacing"})

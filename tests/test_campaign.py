@@ -241,3 +241,16 @@ def test_smoke_campaign_end_to_end_and_analysis_script(tmp_path):
                            str(png)], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert _png(png)
+
+
+def test_richardson_recovers_a_known_order():
+    from impactflow.verification.convergence import richardson
+    h = np.array([0.4, 0.2, 0.1, 0.05])
+    f = 2.0 + 3.0 * h ** 1.5
+    ext, est, p = richardson(h, f)
+    assert p == pytest.approx(1.5, rel=1e-6) and ext == pytest.approx(2.0, rel=1e-9)
+    assert est == pytest.approx(3.0 * 0.05 ** 1.5, rel=1e-6)
+    hu = np.array([0.3, 0.17, 0.1])  # unequal ratios
+    ext, est, p = richardson(hu, 1.0 - 0.5 * hu ** 2)
+    assert p == pytest.approx(2.0, rel=1e-6) and ext == pytest.approx(1.0, rel=1e-9)
+    assert np.isnan(richardson(h[:3], [1.0, 2.0, 1.5])[2])  # not monotone: no order
