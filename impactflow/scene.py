@@ -22,6 +22,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 
+#: impact speeds above this are rejected (m/s): beyond the range the Tillotson sets are fitted to
+MAX_IMPACT_SPEED = 1.0e5
+
+
 class SceneError(ValueError):
     """Bad scene input: the message names the file, the dotted key and the allowed values."""
 
@@ -256,6 +260,10 @@ def _validate_semantics(where, s, base_dir):
         except mats.MaterialError as exc:
             raise SceneError(f"{where}: {table}.material: {exc}") from None
     dim = run["dimension"]
+    if pr["velocity"] > MAX_IMPACT_SPEED:
+        raise SceneError(f"{where}: projectile.velocity = {pr['velocity']:g} m/s is above what the equations of "
+                         f"state cover (Tillotson's vapour branch is calibrated to a few 10 km/s; the limit is "
+                         f"{MAX_IMPACT_SPEED:g} m/s)")
     if (pr["mass"] is None) == (pr["radius"] is None):
         raise SceneError(f"{where}: projectile: give exactly one of projectile.mass (kg) or projectile.radius (m)")
     if len(pr["impact_point"]) != dim - 1:

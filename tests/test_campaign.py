@@ -254,3 +254,16 @@ def test_richardson_recovers_a_known_order():
     ext, est, p = richardson(hu, 1.0 - 0.5 * hu ** 2)
     assert p == pytest.approx(2.0, rel=1e-6) and ext == pytest.approx(1.0, rel=1e-9)
     assert np.isnan(richardson(h[:3], [1.0, 2.0, 1.5])[2])  # not monotone: no order
+
+
+def test_resolution_sweep_gives_extrapolated_beta_and_error_figure(tmp_path):
+    scene = SCENE.replace("spacing = 0.1", "spacing = 0.0\ntarget_particles = 100")
+    path = write(tmp_path, "[sweep]\nresolution = [100, 200, 400]\n", scene=scene)
+    camp = load_campaign(path, output=tmp_path / "camp")
+    ds = sweep(camp, echo=lambda *a: None)
+    for v in ("beta_extrapolated", "beta_error_estimate", "observed_order", "ejecta_mass_extrapolated"):
+        assert v in ds and "units" in ds[v].attrs
+    assert float(ds["beta_error_estimate"]) >= 0.0 or np.isnan(float(ds["beta_error_estimate"]))
+    from impactflow.report import make_report
+    files = make_report(tmp_path / "camp" / "campaign.nc")
+    assert any(f.name == "error_vs_walltime.png" for f in files)

@@ -33,6 +33,7 @@ def tiny(**over):
 @pytest.mark.parametrize("over, words", [
     ({"target__alpha0": 0.9}, ["target.alpha0", ">= 1"]),
     ({"projectile__velocity": -1.0}, ["projectile.velocity", "> 0"]),
+    ({"projectile__velocity": 3.0e5}, ["projectile.velocity", "equations of state"]),
     ({"projectile__angle": 0.0}, ["projectile.angle", "(0, 90]"]),
     ({"projectile__angle": 95.0}, ["projectile.angle", "(0, 90]"]),
     ({"target__material": "basalr"}, ["target.material", "basalt"]),
