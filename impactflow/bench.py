@@ -13,8 +13,15 @@ time per step. Prints, last, one line:
 
   bench physics=hydro particles=N neighbours=K steps=S wall_s=T updates_per_s=X pairs_per_s=Y compile_s=C
 """
+import json
 import math
+import os
+import re
+import resource
+import subprocess
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -66,10 +73,17 @@ def build_case(physics, n, neighbours, seed=0):
 
 
 def run_bench(physics, n, neighbours, steps, echo=print):
-    sim = build_case(physics, n, neighbours)
+    # compile (or load) the kernels on a tiny case first: compile_s; the peak-memory baseline
+    # is then taken with every kernel in memory, so the growth is the case's own arrays
     t0 = time.perf_counter()
+    warm = build_case(physics, 1000, neighbours)
+    warm.step()
+    warm.step()
+    compile_s = time.perf_counter() - t0
+    del warm
+    rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    sim = build_case(physics, n, neighbours)
     sim.step()
-    first = time.perf_counter() - t0
     pairs0 = sim.stats.pairs
     t0 = time.perf_counter()
     for _ in range(steps):
@@ -77,10 +91,78 @@ def run_bench(physics, n, neighbours, steps, echo=print):
     wall = time.perf_counter() - t0
     pairs = sim.stats.pairs - pairs0  # one rate evaluation per step
     per_step = wall / steps
-    compile_s = max(0.0, first - 2.0 * per_step)  # first step evaluates rates twice
     k_mean = pairs / (steps * sim.p.n)
+    peak = (resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - rss0) * 1024.0 / sim.p.n
     echo(f"# wall per step {per_step * 1e3:.2f} ms, mean neighbours {k_mean:.1f}, "
-         f"memory {sim.p.nbytes() / sim.p.n:.0f} B/particle in particle arrays")
+         f"memory {sim.p.nbytes() / sim.p.n:.0f} B/particle in particle arrays, "
+         f"peak RSS growth {peak:.0f} B/particle, threads {_threads()}")
+    echo("#case " + json.dumps(dict(step_s=per_step, peak_B_per_particle=peak, compile_s=compile_s,
+                                    updates_per_s=sim.p.n * steps / wall, pairs_per_s=pairs / wall,
+                                    particles=sim.p.n, neighbours=k_mean, steps=steps, wall_s=wall)))
     return (f"bench physics={physics} particles={sim.p.n} neighbours={k_mean:.0f} steps={steps} "
             f"wall_s={wall:.4g} updates_per_s={sim.p.n * steps / wall:.4g} "
             f"pairs_per_s={pairs / wall:.4g} compile_s={compile_s:.3g}")
+
+
+def _threads():
+    import numba
+    return int(numba.get_num_threads())
+
+
+SUITE_PHYSICS = ("hydro", "solid", "porous")
+SUITE_SIZES = (10_000, 100_000, 1_000_000)
+SUITE_STEPS = {10_000: 10, 100_000: 4, 1_000_000: 2}
+CEILING_SCRIPT = Path(__file__).resolve().parents[2] / "shared" / "bench" / "pair_ceiling.py"
+
+
+def run_case_subprocess(physics, n, neighbours, steps, threads):
+    """One case in a fresh process with NUMBA_NUM_THREADS = threads (isolated peak memory)."""
+    env = dict(os.environ, NUMBA_NUM_THREADS=str(threads))
+    out = subprocess.run([sys.executable, "-m", "impactflow.cli", "bench", "--physics", physics, "--particles",
+                          str(n), "--neighbours", str(neighbours), "--steps", str(steps)],
+                         capture_output=True, text=True, env=env, timeout=3600)
+    if out.returncode != 0:
+        raise RuntimeError(f"bench case {physics} N={n} failed: {out.stderr[-500:]}")
+    line = [l for l in out.stdout.splitlines() if l.startswith("#case ")][-1]
+    return json.loads(line[6:])
+
+
+def run_ceiling(path=None):
+    """(pairs_per_s, force_pairs_per_s) of the machine's bare numba pair loop (shared/bench)."""
+    path = Path(path or os.environ.get("IMPACTFLOW_CEILING", CEILING_SCRIPT))
+    if not path.is_file():
+        return math.nan, math.nan
+    out = subprocess.run([sys.executable, str(path), "--quick"], capture_output=True, text=True, timeout=3600)
+    pps = re.search(r"^pairs_per_s=([0-9.eE+-]+)", out.stdout, re.M)
+    force = re.search(r"^force_pairs_per_s=([0-9.eE+-]+)", out.stdout, re.M)
+    return (float(pps.group(1)) if pps else math.nan, float(force.group(1)) if force else math.nan)
+
+
+def run_suite(neighbours=60, sizes=SUITE_SIZES, physics=SUITE_PHYSICS, echo=print):
+    """Every physics x N at 2 and 1 threads, the scaling exponent, the ceiling; one line per case,
+    ending with the ceiling line."""
+    pps, force = run_ceiling()
+    echo(f"# ceiling (shared/bench/pair_ceiling.py --quick): pairs_per_s={pps:.3e} force_pairs_per_s={force:.3e}")
+    lines = []
+    for ph in physics:
+        times = []
+        for n in sizes:
+            steps = SUITE_STEPS.get(n, 4)
+            c2 = run_case_subprocess(ph, n, neighbours, steps, 2)
+            c1 = run_case_subprocess(ph, n, neighbours, steps, 1)
+            times.append((c2["particles"], c2["step_s"]))
+            line = (f"bench physics={ph} particles={c2['particles']} neighbours={c2['neighbours']:.0f} steps={steps} "
+                    f"wall_s={c2['wall_s']:.4g} updates_per_s={c2['updates_per_s']:.4g} "
+                    f"pairs_per_s={c2['pairs_per_s']:.4g} compile_s={c2['compile_s']:.3g} "
+                    f"step_ms={1e3 * c2['step_s']:.4g} peak_B_per_particle={c2['peak_B_per_particle']:.0f} "
+                    f"speedup_1to2_threads={c1['step_s'] / c2['step_s']:.2f} "
+                    f"ceiling_fraction={c2['pairs_per_s'] / force:.3f}")
+            echo(line)
+            lines.append(line)
+        if len(times) >= 2:
+            nn, tt = np.array(times).T
+            expo = float(np.polyfit(np.log(nn), np.log(tt), 1)[0])
+            echo(f"# {ph}: cost per step ~ N^{expo:.3f} from N = {int(nn[0])} to {int(nn[-1])}")
+    last = f"ceiling pairs_per_s={pps:.4g} force_pairs_per_s={force:.4g}"
+    echo(last)
+    return lines + [last]

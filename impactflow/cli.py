@@ -93,13 +93,20 @@ def materials(name):
 
 
 @main.command()
-@click.option("--physics", type=click.Choice(["hydro", "solid", "porous"]), default="hydro", show_default=True)
-@click.option("--particles", type=int, default=100_000, show_default=True, help="Particle count N.")
-@click.option("--neighbours", type=int, default=60, show_default=True, help="Mean neighbour count K.")
-@click.option("--steps", type=int, default=10, show_default=True, help="Timed steps.")
+@click.option("--physics", type=click.Choice(["hydro", "solid", "porous"]), default=None,
+              help="One case: this physics (default hydro when another option selects a case).")
+@click.option("--particles", type=int, default=None, help="One case: particle count N (default 100000).")
+@click.option("--neighbours", type=int, default=None, help="Mean neighbour count K (default 60).")
+@click.option("--steps", type=int, default=None, help="Timed steps of one case (default 10).")
 def bench(physics, particles, neighbours, steps):
-    """Benchmark a 3-D problem; prints one 'bench ...' line last."""
-    from .bench import run_bench
+    """Benchmark 3-D problems; with no option, the suite (hydro, solid, porous x N = 1e4, 1e5, 1e6,
+    1 and 2 threads, the machine's pair-loop ceiling). Prints one 'bench ...' line per case."""
+    from .bench import run_bench, run_suite
+    if physics is None and particles is None and steps is None:
+        run_suite(neighbours or 60, echo=click.echo)
+        return
+    physics, particles = physics or "hydro", particles or 100_000
+    neighbours, steps = neighbours or 60, steps or 10
     if particles <= 0 or neighbours <= 0 or steps <= 0:
         raise UsageFailure(f"--particles, --neighbours and --steps must be positive (got {particles}, {neighbours}, {steps})")
     try:

@@ -63,3 +63,21 @@ def test_bench_prints_one_line_last():
         assert set(fields) == {"physics", "particles", "neighbours", "steps", "wall_s", "updates_per_s",
                                "pairs_per_s", "compile_s"}
         assert float(fields["pairs_per_s"]) > 0
+
+
+def test_bench_suite_lines_and_ceiling_line(monkeypatch):
+    from impactflow import bench
+    monkeypatch.setenv("IMPACTFLOW_CEILING", "/nonexistent/pair_ceiling.py")
+    monkeypatch.setitem(bench.SUITE_STEPS, 1000, 2)
+    monkeypatch.setitem(bench.SUITE_STEPS, 3000, 2)
+    out = []
+    lines = bench.run_suite(sizes=(1000, 3000), physics=("hydro",), echo=out.append)
+    assert lines[-1].startswith("ceiling pairs_per_s=")
+    cases = [l for l in lines if l.startswith("bench ")]
+    assert len(cases) == 2
+    for line in cases:
+        fields = dict(kv.split("=") for kv in line.split()[1:])
+        assert {"physics", "particles", "neighbours", "steps", "wall_s", "updates_per_s", "pairs_per_s",
+                "compile_s", "step_ms", "peak_B_per_particle", "speedup_1to2_threads", "ceiling_fraction"} <= set(fields)
+        assert float(fields["updates_per_s"]) > 0 and float(fields["speedup_1to2_threads"]) > 0
+    assert any("cost per step ~ N^" in l for l in out)
