@@ -3,17 +3,18 @@
 A pair (i, j), j != i, interacts when r_ij < SUPPORT * h_ij with the symmetric
 h_ij = (h_i + h_j)/2, so the lists are symmetric: j in N(i) <=> i in N(j).
 
-Cells have side SUPPORT * median(h); particle i gathers the candidates
+Cells have side CELL_FRACTION * SUPPORT * median(h); particle i gathers the candidates
 within its own reach s_i = SUPPORT h_i (scanning as many cells as that
 takes), and keeps j when r_ij < SUPPORT h_ij. Since SUPPORT h_ij <=
 max(s_i, s_j), every interacting pair is found from at least one side; the
 pairs found from one side only (a small particle next to a large one) are
 added to the other side's list, so the lists come out symmetric and a few
 large-h particles (hot, expanded, ejected) do not inflate every particle's
-search. Instead of a dense cell grid (whose size
-grows with the bounding box, and so without bound when particles are thrown
-far from the target) the occupied cells are kept as a sorted array of integer
-keys, looked up by binary search: memory is O(N) whatever the spread. Along a
+search. The occupied cells are kept as a sorted array of integer keys; a
+dense key -> cell table replaces the binary search when the grid has at
+most DENSE_CELLS_PER_PARTICLE cells per particle, so memory stays O(N)
+whatever the spread (particles thrown far from the target fall back to the
+search). Along a
 periodic axis (box[d] > 0, domain [0, box[d])) cells wrap and distances use the
 minimum image; open axes use the particles' bounding box.
 
@@ -26,13 +27,19 @@ from numba import njit, prange
 from .kernels import SUPPORT
 
 MAX_CELLS_PER_AXIS = 1 << 20  # keeps the linear cell key within int64 in 3-D
+# a dense key -> cell table (int32) is used when the cell grid has at most this many
+# cells per particle (<= 32 B per particle); otherwise binary search in the sorted keys
+DENSE_CELLS_PER_PARTICLE = 8
+# cell side as a fraction of the median support: 1/2 scans 5^3 cells of side h (3.7x the
+# support volume in candidates) instead of 3^3 cells of side 2h (6.4x)
+CELL_FRACTION = 0.5
 
 
 @njit(cache=True)
 def _cell_grid(x, h, box):
     """Cell origin, cell side and cell counts per axis."""
     n, dim = x.shape
-    side_min = SUPPORT * np.median(h)
+    side_min = CELL_FRACTION * SUPPORT * np.median(h)
     origin = np.zeros(3)
     side = np.ones(3)
     ncell = np.ones(3, np.int64)
@@ -128,6 +135,18 @@ def _find_cell(cell_keys, key):
     return -1
 
 
+@njit(cache=True)
+def _dense_table(cell_keys, ncell, n):
+    """key -> cell index (int32, -1 empty) when the grid is small enough, else an empty array."""
+    total = ncell[0] * ncell[1] * ncell[2]
+    if total > DENSE_CELLS_PER_PARTICLE * max(n, 1024):
+        return np.empty(0, np.int32)
+    dense = np.full(total, -1, np.int32)
+    for c in range(cell_keys.size):
+        dense[cell_keys[c]] = c
+    return dense
+
+
 @njit(cache=True, inline="always")
 def _axis_range(c, nc, periodic, reach_cells):
     """First offset and count of the cells to scan along one axis."""
@@ -169,7 +188,7 @@ def _r2_sorted(x0, x1, x2, xs, q, box, dim):
 
 
 @njit(cache=True, parallel=True)
-def _scan(x, h, box, order, coord, side, ncell, cell_keys, cell_start, xs, hs, start, idx, nrev, fill):
+def _scan(x, h, box, order, coord, side, ncell, cell_keys, dense, cell_start, xs, hs, start, idx, nrev, fill):
     """Gather, for each particle i, the j with r_ij < SUPPORT h_i and r_ij < SUPPORT h_ij.
 
     Count pass (fill=False): start[i+1] = count, nrev[i] = how many of them
@@ -216,7 +235,10 @@ def _scan(x, h, box, order, coord, side, ncell, cell_keys, cell_start, xs, hs, s
                         elif c2 < 0 or c2 >= ncell[2]:
                             continue
                     key = (c0 * ncell[1] + c1) * ncell[2] + c2
-                    cell = _find_cell(cell_keys, key)
+                    if dense.size > 0:
+                        cell = dense[key]
+                    else:
+                        cell = _find_cell(cell_keys, key)
                     if cell < 0:
                         continue
                     for q in range(cell_start[cell], cell_start[cell + 1]):
@@ -249,14 +271,15 @@ def build_neighbours(x, h, box):
     """
     n = x.shape[0]
     order, coord, side, ncell, cell_keys, cell_start, xs, hs = _sorted_cells(x, h, box)
+    dense = _dense_table(cell_keys, ncell, n)
     gstart = np.zeros(n + 1, np.int64)
     nrev = np.zeros(n, np.int64)
     dummy = np.empty(0, np.int32)
-    _scan(x, h, box, order, coord, side, ncell, cell_keys, cell_start, xs, hs, gstart, dummy, nrev, False)
+    _scan(x, h, box, order, coord, side, ncell, cell_keys, dense, cell_start, xs, hs, gstart, dummy, nrev, False)
     for i in range(n):
         gstart[i + 1] += gstart[i]
     gidx = np.empty(gstart[n], np.int32)
-    _scan(x, h, box, order, coord, side, ncell, cell_keys, cell_start, xs, hs, gstart, gidx, nrev, True)
+    _scan(x, h, box, order, coord, side, ncell, cell_keys, dense, cell_start, xs, hs, gstart, gidx, nrev, True)
     if nrev.sum() == 0:
         return gstart, gidx
     # add the pairs found from one side only to the other side's list
