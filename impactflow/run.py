@@ -221,8 +221,13 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
     t_wall0 = time.perf_counter()
     last_print = [time.perf_counter()]
 
+    first_step = {}
+
     def on_step(s, r):
         now = time.perf_counter()
+        if "s" not in first_step:
+            # the first step of this process includes loading (or compiling) the kernels
+            first_step["s"] = now - t_wall0
         if now - last_print[0] >= progress_every_s:
             last_print[0] = now
             elapsed = wall_before + now - t_wall0
@@ -244,6 +249,7 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
     def write(k):
         wall = wall_before + time.perf_counter() - t_wall0
         attrs = dict(attrs_base, wall_time_s=wall, steps=sim.stats.steps, limiting_criteria=sim.stats.limiting,
+                     first_step_s=first_step.get("s", float("nan")), first_step_s_units="s",
                      outputs_done=k, complete=int(k == len(out_times)))
         write_netcdf(rec.dataset(attrs), outdir / "summary.nc")
         _save_restart(restart_file, sim, rec, k, wall, scene)
