@@ -32,8 +32,12 @@ def _configure_numba_cache():
         target.mkdir(parents=True, exist_ok=True)
     except OSError:
         return  # numba falls back to __pycache__ next to the sources
-    import numba
-    numba.config.CACHE_DIR = str(target)
+    # through the environment, so that importing impactflow does not import numba: numba reads
+    # NUMBA_NUM_THREADS once, at its import, and a dask worker sets it only after start-up
+    os.environ["NUMBA_CACHE_DIR"] = str(target)
+    import sys
+    if "numba" in sys.modules:
+        sys.modules["numba"].config.CACHE_DIR = str(target)
 
 
 _configure_numba_cache()

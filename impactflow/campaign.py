@@ -312,8 +312,11 @@ def run_job(job):
     from .engine.simulation import SimulationError
     from .run import run_scene
     # numba re-reads NUMBA_NUM_THREADS whenever it compiles and refuses a value that
-    # differs from its running thread pool; pin the variable to the pool's size
+    # differs from its running thread pool; pin the variable to the pool's size, and use
+    # the job's thread count (two workers with two threads each on two cores ran 10-60x slower)
     os.environ["NUMBA_NUM_THREADS"] = str(numba.config.NUMBA_NUM_THREADS)
+    threads = int(job.get("threads") or numba.config.NUMBA_NUM_THREADS)
+    numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
     d = Path(job["dir"])
     tries = 1
     if (d / "status.json").is_file():
@@ -380,15 +383,13 @@ def cost_estimate(camp, updates_per_s=2.0e5):
 
 # ---------------------------------------------------------------- execution
 
-def _warm_up(camp, echo):
-    """Compile the kernels of each distinct physics once, before jobs fan out (numba disk cache)."""
+def _warm_up_scenes(scenes):
+    """Compile (or load) the kernels of each distinct physics once, writing numba's disk cache."""
     from .engine.simulation import Simulation
     from .scene_setup import build
     seen = set()
-    t0 = time.perf_counter()
-    for job in camp.jobs:
-        s = job.scene
-        st = build(s)
+    for scene in scenes:
+        st = build(scene)
         key = (st.physics.dim, st.physics.strength, st.physics.fracture, st.physics.porosity,
                st.physics.artificial_stress > 0, st.physics.gradient_correction, st.physics.kernel)
         if key in seen:
@@ -397,7 +398,24 @@ def _warm_up(camp, echo):
         sim = Simulation(st.particles, st.materials, st.physics)
         sim.step()
         sim.totals()
-    echo(f"# kernels compiled or loaded for {len(seen)} physics combination(s) in {time.perf_counter() - t0:.1f} s")
+    return len(seen)
+
+
+def _warm_up(camp, echo):
+    """Compile the kernels once, before jobs fan out, in a separate process.
+
+    Not in the runner itself: once numba's parallel thread pool has run in
+    the runner, its threads keep the cores busy while the runner waits on
+    dask, and the workers ran 10-60x slower (measured: a 16-job campaign
+    took 277 s instead of 17 s).
+    """
+    import multiprocessing
+    t0 = time.perf_counter()
+    ctx = multiprocessing.get_context("spawn")
+    with ctx.Pool(1) as pool:
+        n = pool.apply(_warm_up_scenes, ([job.scene for job in camp.jobs],))
+    echo(f"# kernels compiled or loaded for {n} physics combination(s) in {time.perf_counter() - t0:.1f} s "
+         f"(separate process)")
 
 
 def make_client(camp, workers=None, threads_per_job=None, scheduler=None):
@@ -454,7 +472,8 @@ def sweep(camp, echo=print, rerun_failed=False, workers=None, threads_per_job=No
             futures = {}
             try:
                 for job in todo:
-                    spec = dict(id=job.id, dir=str(camp.job_dir(job).resolve()), scene=job.scene)
+                    spec = dict(id=job.id, dir=str(camp.job_dir(job).resolve()), scene=job.scene,
+                                threads=threads_per_job or camp.execution["threads_per_job"])
                     futures[client.submit(job_fn, spec, key=f"job-{job.id}", pure=False)] = job
                 k = 0
                 for fut in as_completed(futures):
