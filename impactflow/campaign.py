@@ -29,13 +29,12 @@ import json
 import math
 import os
 import time
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from .scene import SCHEMA, SceneError, load_scene, _suggest
+from .scene import SCHEMA, SceneError, _suggest, load_scene, read_toml
 
 #: scene keys that do not change a job's physics (excluded from its id)
 COSMETIC_KEYS = {("run", "snapshot_every"), ("run", "snapshot_stride"), ("run", "max_wall_s")}
@@ -132,12 +131,7 @@ def load_campaign(path, output=None):
     """Parse and validate a campaign file, expanding and resolving every job (no compute)."""
     path = Path(path)
     where = str(path)
-    if not path.is_file():
-        raise CampaignError(f"{where}: campaign file not found")
-    try:
-        data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise CampaignError(f"{where}: not valid TOML: {exc}") from None
+    data = read_toml(path, where, CampaignError, "campaign file")
     allowed_top = ("scene", "sweep", "execution", "cluster", "output")
     for key in data:
         if key not in allowed_top:
@@ -147,20 +141,17 @@ def load_campaign(path, output=None):
         raise CampaignError(f"{where}: 'scene' is missing (a scene file path or an inline [scene] table)")
     scene_src = data["scene"]
     if isinstance(scene_src, str):
-        scene_path = (path.parent / scene_src)
+        scene_path = path.parent / scene_src
         if not scene_path.is_file():
             raise CampaignError(f"{where}: scene = {scene_src!r}: file {scene_path} not found")
-        try:
-            scene_data = tomllib.loads(scene_path.read_text())
-        except tomllib.TOMLDecodeError as exc:
-            raise CampaignError(f"{scene_path}: not valid TOML: {exc}") from None
-        scene_where = str(scene_path)
+        source, scene_where = scene_path, str(scene_path)
     elif isinstance(scene_src, dict):
-        scene_data, scene_where = scene_src, f"{where} [scene]"
+        source, scene_where = scene_src, f"{where} [scene]"
     else:
         raise CampaignError(f"{where}: scene must be a file path or a [scene] table")
     try:
-        base = load_scene(scene_data, where=scene_where)
+        # relative file names in the scene resolve against its own file, or the campaign's folder
+        base = load_scene(source, where=scene_where, base_dir=path.parent)
     except SceneError as exc:
         raise CampaignError(str(exc)) from None
     sweep = dict(data.get("sweep", {}))
@@ -386,15 +377,18 @@ def cost_estimate(camp, updates_per_s=2.0e5):
 def _warm_up_scenes(scenes):
     """Compile (or load) the kernels of each distinct physics once, writing numba's disk cache."""
     from .engine.simulation import Simulation
-    from .scene_setup import build
+    from .scene_setup import build, scene_materials, select_physics
     seen = set()
     for scene in scenes:
-        st = build(scene)
-        key = (st.physics.dim, st.physics.strength, st.physics.fracture, st.physics.porosity,
-               st.physics.artificial_stress > 0, st.physics.gradient_correction, st.physics.kernel)
+        # the kernel variant from the scene alone; particles are built only for a new variant
+        flags, _ = select_physics(scene, *scene_materials(scene))
+        ph = scene["physics"]
+        key = (scene["run"]["dimension"], flags["strength"], flags["fracture"], flags["porosity"],
+               ph["artificial_stress"] > 0, ph["gradient_correction"], ph["kernel"])
         if key in seen:
             continue
         seen.add(key)
+        st = build(scene)
         sim = Simulation(st.particles, st.materials, st.physics)
         sim.step()
         sim.totals()

@@ -488,14 +488,20 @@ def murnaghan(K0, n, rho0, name=None, **strength):
 # ---------------------------------------------------------------------------
 
 
-def porous(matrix, alpha_0, crush=None, evolution="alpha_rho", c_e=None, name=None):
+def preset_for(matrix_name):
+    """Name of the porous preset of a library matrix material (None if it has none)."""
+    return _PRESET_OF_MATRIX.get(get(matrix_name).name)
+
+
+def porous(matrix, alpha_0, crush=None, evolution="alpha_rho", c_e=None, name=None, preset=None):
     """A porous variant of ``matrix`` (a Material or library name) at distention alpha_0.
 
-    crush: an impactflow.porosity.CrushCurve; None takes the crush curve of
-    the porous preset of this matrix (POROUS_PRESETS in impactflow.porosity:
-    porous_aluminium, pumice/porous_basalt, porous_ice), rescaled to alpha_0
-    by its rule.  alpha_0 = 1 returns the matrix itself (the non-porous
-    model, physics.md section 6).  Raises MaterialError naming the key.
+    crush: an impactflow.porosity.CrushCurve; None takes the porous preset
+    ``preset`` (default: the preset of this matrix; POROUS_PRESETS in
+    impactflow.porosity: porous_aluminium, pumice/porous_basalt, porous_ice)
+    with its crush curve rescaled to alpha_0 by its rule, its c_e and its
+    source.  alpha_0 = 1 returns the matrix itself (the non-porous model,
+    physics.md section 6).  Raises MaterialError naming the key.
     """
     from . import porosity as po
     base = resolve(matrix)
@@ -510,7 +516,7 @@ def porous(matrix, alpha_0, crush=None, evolution="alpha_rho", c_e=None, name=No
     if a0 == 1.0:
         return base
     if crush is None:
-        preset = _PRESET_OF_MATRIX.get(base.name)
+        preset = preset or _PRESET_OF_MATRIX.get(base.name)
         if preset is None:
             raise MaterialError(f"material {base.name!r}: no crush curve given and no porous preset for "
                                 f"this matrix (presets exist for: {', '.join(sorted(_PRESET_OF_MATRIX))})")

@@ -221,25 +221,33 @@ def parse_overrides(items):
     return out
 
 
-def load_scene(source, overrides=(), where=None):
-    """Resolved, validated scene dict from a TOML file path, a TOML string's dict, or a dict.
+def read_toml(path, where, error=SceneError, what="scene file"):
+    """The TOML file at path as a dict; ``error`` (naming ``where``) if it is missing or invalid."""
+    path = Path(path)
+    if not path.is_file():
+        raise error(f"{where}: {what} not found")
+    try:
+        return tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise error(f"{where}: not valid TOML: {exc}") from None
 
-    overrides: '--set' strings or a nested dict.  Raises SceneError.
+
+def load_scene(source, overrides=(), where=None, base_dir=None):
+    """Resolved, validated scene dict from a TOML file path or a dict of its tables.
+
+    overrides: '--set' strings or a nested dict.  Relative file names (a
+    crush-curve CSV) resolve against the scene file's folder, or ``base_dir``
+    for a dict (default: the working directory).  Raises SceneError.
     """
-    if isinstance(source, (str, Path)) and not isinstance(source, dict):
+    if isinstance(source, (str, Path)):
         path = Path(source)
         where = where or str(path)
-        if not path.is_file():
-            raise SceneError(f"{where}: scene file not found")
-        try:
-            data = tomllib.loads(path.read_text())
-        except tomllib.TOMLDecodeError as exc:
-            raise SceneError(f"{where}: not valid TOML: {exc}") from None
+        data = read_toml(path, where)
         base_dir = path.parent
     else:
         data = copy.deepcopy(dict(source))
         where = where or "scene"
-        base_dir = Path(".")
+        base_dir = Path(base_dir) if base_dir is not None else Path(".")
     scene = defaults()
     _merge(where, data, scene)
     ov = overrides if isinstance(overrides, dict) else parse_overrides(overrides)

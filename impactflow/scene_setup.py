@@ -51,17 +51,16 @@ def scene_materials(s):
         target = dataclasses.replace(matrix, porosity=None) if matrix.porosity is not None else matrix
     else:
         cc = t["crush_curve"]
-        base_name = mats.get(t["material"]).name
-        preset = mats._PRESET_OF_MATRIX.get(base_name)
+        preset = mats.preset_for(t["material"])
         pre_curve = mats.get(preset).porosity.crush if preset else None
+        crush = None  # the preset, with its c_e and source
         if cc == "preset":
             if preset is None:
-                raise mats.MaterialError(f"material {base_name!r}: no porous preset; set target.crush_curve "
+                raise mats.MaterialError(f"material {t['material']!r}: no porous preset; set target.crush_curve "
                                          f"to 'quadratic', 'steep' or a CSV file")
-            crush = pre_curve
             if t["P_e"] is not None or t["P_s"] is not None:
-                crush = dataclasses.replace(crush, P_e=t["P_e"] if t["P_e"] is not None else crush.P_e,
-                                            P_s=t["P_s"] if t["P_s"] is not None else crush.P_s)
+                crush = dataclasses.replace(pre_curve, P_e=t["P_e"] if t["P_e"] is not None else pre_curve.P_e,
+                                            P_s=t["P_s"] if t["P_s"] is not None else pre_curve.P_s)
         elif cc == "quadratic":
             P_e = t["P_e"] if t["P_e"] is not None else (pre_curve.P_e if pre_curve else None)
             P_s = t["P_s"] if t["P_s"] is not None else (pre_curve.P_s if pre_curve else None)
@@ -71,7 +70,7 @@ def scene_materials(s):
                                alpha_t=t["alpha_t"], n1=t["n1"], n2=t["n2"])
         else:
             crush = CrushCurve.from_csv(cc, a0)
-        target = mats.porous(matrix, a0, crush=crush, evolution=t["distention_law"],
+        target = mats.porous(matrix, a0, crush=crush, evolution=t["distention_law"], preset=preset,
                              name=f"{matrix.name}(alpha_0={a0:g})")
     proj = mats.get(pr["material"])
     if proj.porosity is not None:
