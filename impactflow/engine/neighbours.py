@@ -10,11 +10,12 @@ max(s_i, s_j), every interacting pair is found from at least one side; the
 pairs found from one side only (a small particle next to a large one) are
 added to the other side's list, so the lists come out symmetric and a few
 large-h particles (hot, expanded, ejected) do not inflate every particle's
-search. The occupied cells are kept as a sorted array of integer keys; a
-dense key -> cell table replaces the binary search when the grid has at
-most DENSE_CELLS_PER_PARTICLE cells per particle, so memory stays O(N)
-whatever the spread (particles thrown far from the target fall back to the
-search). Along a
+search. The occupied cells are sorted by an integer key; the cells within reach are
+scanned as runs along the last axis, each run one contiguous range of the
+sorted particles, found from a dense key -> first-position table (counting
+sort) when the grid has at most DENSE_CELLS_PER_PARTICLE cells per particle,
+else by binary search in the occupied keys (argsort), so memory stays O(N)
+whatever the spread (particles thrown far from the target). Along a
 periodic axis (box[d] > 0, domain [0, box[d])) cells wrap and distances use the
 minimum image; open axes use the particles' bounding box.
 
@@ -33,6 +34,8 @@ DENSE_CELLS_PER_PARTICLE = 8
 # cell side as a fraction of the median support: 1/2 scans 5^3 cells of side h (3.7x the
 # support volume in candidates) instead of 3^3 cells of side 2h (6.4x)
 CELL_FRACTION = 0.5
+HALF_SUPPORT = 0.5 * SUPPORT
+SUPPORT2 = SUPPORT * SUPPORT
 
 
 @njit(cache=True)
@@ -81,6 +84,14 @@ def _cell_coord(xv, d, origin, side, ncell, box):
 
 @njit(cache=True, parallel=True)
 def _sorted_cells(x, h, box):
+    """Particles sorted by cell key, and the lookup from a key to its first sorted position.
+
+    Returns order (sorted position -> particle), coord (N,3) cell coordinates,
+    side, ncell, and either a dense table ``first`` (key -> number of particles
+    with a smaller key, size n_cells + 1; counting sort) or, for a sparse grid,
+    the occupied ``cell_keys`` with their ``cell_start`` (argsort), plus x and
+    h in sorted order (zeros for the unused axes).
+    """
     n, dim = x.shape
     origin, side, ncell = _cell_grid(x, h, box)
     coord = np.zeros((n, 3), np.int64)
@@ -94,34 +105,54 @@ def _sorted_cells(x, h, box):
             coord[i, d] = c
             k = k * ncell[d] + c
         keys[i] = k
-    order = np.argsort(keys)
-    ncells = 0
-    for p in range(n):
-        if p == 0 or keys[order[p]] != keys[order[p - 1]]:
-            ncells += 1
-    cell_keys = np.empty(ncells, np.int64)
-    cell_start = np.empty(ncells + 1, np.int64)
-    c = -1
-    for p in range(n):
-        k = keys[order[p]]
-        if p == 0 or k != keys[order[p - 1]]:
-            c += 1
-            cell_keys[c] = k
-            cell_start[c] = p
-    cell_start[ncells] = n
+    total = ncell[0] * ncell[1] * ncell[2]
+    if total <= DENSE_CELLS_PER_PARTICLE * max(n, 1024):
+        first = np.zeros(total + 1, np.int32)
+        for i in range(n):
+            first[keys[i] + 1] += 1
+        for k in range(total):
+            first[k + 1] += first[k]
+        fill = first[:-1].copy()
+        order = np.empty(n, np.int64)
+        for i in range(n):
+            k = keys[i]
+            order[fill[k]] = i
+            fill[k] += 1
+        cell_keys = np.empty(0, np.int64)
+        cell_start = np.empty(0, np.int64)
+    else:
+        first = np.empty(0, np.int32)
+        order = np.argsort(keys)
+        ncells = 0
+        for p in range(n):
+            if p == 0 or keys[order[p]] != keys[order[p - 1]]:
+                ncells += 1
+        cell_keys = np.empty(ncells, np.int64)
+        cell_start = np.empty(ncells + 1, np.int64)
+        c = -1
+        for p in range(n):
+            k = keys[order[p]]
+            if p == 0 or k != keys[order[p - 1]]:
+                c += 1
+                cell_keys[c] = k
+                cell_start[c] = p
+        cell_start[ncells] = n
     # positions and h in cell order: the candidate loop then reads memory in sequence
-    xs = np.empty((n, 3))
+    xs = np.zeros((n, 3))
     hs = np.empty(n)
     for p in prange(n):
         i = order[p]
         hs[p] = h[i]
-        for d in range(3):
-            xs[p, d] = x[i, d] if d < dim else 0.0
-    return order, coord, side, ncell, cell_keys, cell_start, xs, hs
+        for d in range(dim):
+            xs[p, d] = x[i, d]
+    return order, origin, coord, side, ncell, first, cell_keys, cell_start, xs, hs
 
 
 @njit(cache=True, inline="always")
-def _find_cell(cell_keys, key):
+def _first_position(first, cell_keys, cell_start, key):
+    """Sorted position of the first particle whose cell key is >= key."""
+    if first.size > 0:
+        return np.int64(first[key])
     lo = 0
     hi = cell_keys.size
     while lo < hi:
@@ -130,21 +161,7 @@ def _find_cell(cell_keys, key):
             lo = mid + 1
         else:
             hi = mid
-    if lo < cell_keys.size and cell_keys[lo] == key:
-        return lo
-    return -1
-
-
-@njit(cache=True)
-def _dense_table(cell_keys, ncell, n):
-    """key -> cell index (int32, -1 empty) when the grid is small enough, else an empty array."""
-    total = ncell[0] * ncell[1] * ncell[2]
-    if total > DENSE_CELLS_PER_PARTICLE * max(n, 1024):
-        return np.empty(0, np.int32)
-    dense = np.full(total, -1, np.int32)
-    for c in range(cell_keys.size):
-        dense[cell_keys[c]] = c
-    return dense
+    return cell_start[lo]
 
 
 @njit(cache=True, inline="always")
@@ -154,6 +171,37 @@ def _axis_range(c, nc, periodic, reach_cells):
     if periodic and nc <= width:
         return -c, nc  # every cell once (no double visits when wrapping)
     return -reach_cells, width
+
+
+@njit(cache=True, inline="always")
+def _row_ranges(lo, hi, nc, periodic):
+    """Cells lo..hi (unwrapped) along the row axis as up to two runs [lo1, hi1], [lo2, hi2]
+    (inclusive; the second is empty, lo2 > hi2, unless a periodic row wraps)."""
+    if periodic:
+        if hi - lo + 1 >= nc:
+            return 0, nc - 1, 1, 0
+        while lo >= nc:
+            lo -= nc
+            hi -= nc
+        while hi < 0:
+            lo += nc
+            hi += nc
+        if lo < 0:
+            return lo + nc, nc - 1, 0, hi
+        if hi >= nc:
+            return lo, nc - 1, 0, hi - nc
+        return lo, hi, 1, 0
+    return max(lo, 0), min(hi, nc - 1), 1, 0
+
+
+@njit(cache=True, inline="always")
+def _wrap_axis(c, nc, periodic):
+    """Cell coordinate along an outer axis, wrapped (periodic) or -1 when outside (open)."""
+    if periodic:
+        return c % nc
+    if c < 0 or c >= nc:
+        return -1
+    return c
 
 
 @njit(cache=True, inline="always")
@@ -169,32 +217,34 @@ def pair_r2(x, i, j, box, dim):
 
 
 @njit(cache=True, inline="always")
-def _r2_sorted(x0, x1, x2, xs, q, box, dim):
+def _r2_periodic(x0, x1, x2, xs, q, box3):
     dd = x0 - xs[q, 0]
-    if box[0] > 0.0:
-        dd -= box[0] * np.rint(dd / box[0])
+    if box3[0] > 0.0:
+        dd -= box3[0] * np.rint(dd / box3[0])
     r2 = dd * dd
-    if dim > 1:
-        dd = x1 - xs[q, 1]
-        if box[1] > 0.0:
-            dd -= box[1] * np.rint(dd / box[1])
-        r2 += dd * dd
-    if dim > 2:
-        dd = x2 - xs[q, 2]
-        if box[2] > 0.0:
-            dd -= box[2] * np.rint(dd / box[2])
-        r2 += dd * dd
-    return r2
+    dd = x1 - xs[q, 1]
+    if box3[1] > 0.0:
+        dd -= box3[1] * np.rint(dd / box3[1])
+    r2 += dd * dd
+    dd = x2 - xs[q, 2]
+    if box3[2] > 0.0:
+        dd -= box3[2] * np.rint(dd / box3[2])
+    return r2 + dd * dd
 
 
 @njit(cache=True, parallel=True)
-def _scan(x, h, box, order, coord, side, ncell, cell_keys, dense, cell_start, xs, hs, start, idx, nrev, fill):
+def _scan(dim, box3, periodic, order, origin, coord, side, ncell, first, cell_keys, cell_start, xs, hs,
+          start, idx, nrev, fill):
     """Gather, for each particle i, the j with r_ij < SUPPORT h_i and r_ij < SUPPORT h_ij.
 
-    Count pass (fill=False): start[i+1] = count, nrev[i] = how many of them
-    do not find i from their own side. Fill pass: write the j into idx.
+    The cells within reach are visited as runs along the row axis (the last
+    axis, contiguous in key order), so each run is one contiguous range of
+    sorted particles. Count pass (fill=False): start[i+1] = count, nrev[i] =
+    how many of them do not find i from their own side. Fill pass: write the
+    j into idx.
     """
-    n, dim = x.shape
+    n = xs.shape[0]
+    row = dim - 1
     for p in prange(n):
         i = order[p]
         h_i = hs[p]
@@ -206,56 +256,65 @@ def _scan(x, h, box, order, coord, side, ncell, cell_keys, dense, cell_start, xs
         cnt = 0
         rev = 0
         base = start[i] if fill else 0
-        ra = np.int64(np.ceil(s_i / side[0]))
-        o0, n0 = _axis_range(coord[i, 0], ncell[0], box[0] > 0.0, ra)
-        o1, n1 = 0, 1
-        o2, n2 = 0, 1
+        oA, nA = 0, 1
+        oB, nB = 0, 1
         if dim > 1:
-            o1, n1 = _axis_range(coord[i, 1], ncell[1], box[1] > 0.0, np.int64(np.ceil(s_i / side[1])))
+            oA, nA = _axis_range(coord[i, 0], ncell[0], box3[0] > 0.0, np.int64(np.ceil(s_i / side[0])))
         if dim > 2:
-            o2, n2 = _axis_range(coord[i, 2], ncell[2], box[2] > 0.0, np.int64(np.ceil(s_i / side[2])))
-        for a in range(n0):
-            c0 = coord[i, 0] + o0 + a
-            if box[0] > 0.0:
-                c0 = c0 % ncell[0]
-            elif c0 < 0 or c0 >= ncell[0]:
-                continue
-            for b in range(n1):
-                c1 = coord[i, 1] + o1 + b
-                if dim > 1:
-                    if box[1] > 0.0:
-                        c1 = c1 % ncell[1]
-                    elif c1 < 0 or c1 >= ncell[1]:
+            oB, nB = _axis_range(coord[i, 1], ncell[1], box3[1] > 0.0, np.int64(np.ceil(s_i / side[1])))
+        reach_row = np.int64(np.ceil(s_i / side[row]))
+        lo1, hi1, lo2, hi2 = _row_ranges(coord[i, row] - reach_row, coord[i, row] + reach_row,
+                                         ncell[row], box3[row] > 0.0)
+        for a in range(nA):
+            cA = 0
+            if dim > 1:
+                cA = _wrap_axis(coord[i, 0] + oA + a, ncell[0], box3[0] > 0.0)
+                if cA < 0:
+                    continue
+            for b in range(nB):
+                cB = 0
+                if dim > 2:
+                    cB = _wrap_axis(coord[i, 1] + oB + b, ncell[1], box3[1] > 0.0)
+                    if cB < 0:
                         continue
-                for c in range(n2):
-                    c2 = coord[i, 2] + o2 + c
-                    if dim > 2:
-                        if box[2] > 0.0:
-                            c2 = c2 % ncell[2]
-                        elif c2 < 0 or c2 >= ncell[2]:
-                            continue
-                    key = (c0 * ncell[1] + c1) * ncell[2] + c2
-                    if dense.size > 0:
-                        cell = dense[key]
-                    else:
-                        cell = _find_cell(cell_keys, key)
-                    if cell < 0:
+                key0 = (cA * ncell[1] + cB) * ncell[2]
+                for run in range(2):
+                    lo = lo1 if run == 0 else lo2
+                    hi = hi1 if run == 0 else hi2
+                    if lo > hi:
                         continue
-                    for q in range(cell_start[cell], cell_start[cell + 1]):
-                        if q == p:
+                    q0 = _first_position(first, cell_keys, cell_start, key0 + lo)
+                    q1 = _first_position(first, cell_keys, cell_start, key0 + hi + 1)
+                    if not fill:
+                        # count pass: branch-free, so the loop vectorises
+                        for q in range(q0, q1):
+                            if periodic:
+                                r2 = _r2_periodic(x0, x1, x2, xs, q, box3)
+                            else:
+                                d0 = x0 - xs[q, 0]
+                                d1 = x1 - xs[q, 1]
+                                d2 = x2 - xs[q, 2]
+                                r2 = d0 * d0 + d1 * d1 + d2 * d2
+                            h_j = hs[q]
+                            reach = HALF_SUPPORT * (h_i + h_j)
+                            ok = (r2 < s_i2) & (r2 < reach * reach) & (q != p)
+                            cnt += ok
+                            rev += ok & (r2 >= SUPPORT2 * h_j * h_j)
+                        continue
+                    for q in range(q0, q1):
+                        if periodic:
+                            r2 = _r2_periodic(x0, x1, x2, xs, q, box3)
+                        else:
+                            d0 = x0 - xs[q, 0]
+                            d1 = x1 - xs[q, 1]
+                            d2 = x2 - xs[q, 2]
+                            r2 = d0 * d0 + d1 * d1 + d2 * d2
+                        if r2 >= s_i2 or q == p:
                             continue
-                        r2 = _r2_sorted(x0, x1, x2, xs, q, box, dim)
-                        if r2 >= s_i2:
-                            continue
-                        h_j = hs[q]
-                        reach = SUPPORT * 0.5 * (h_i + h_j)
+                        reach = HALF_SUPPORT * (h_i + hs[q])
                         if r2 < reach * reach:
-                            if fill:
-                                idx[base + cnt] = order[q]
+                            idx[base + cnt] = order[q]
                             cnt += 1
-                            s_j = SUPPORT * h_j
-                            if r2 >= s_j * s_j:
-                                rev += 1
         if not fill:
             start[i + 1] = cnt
             nrev[i] = rev
@@ -269,17 +328,24 @@ def build_neighbours(x, h, box):
     periodic lengths (m), 0 for an open axis. Returns (nbr_start int64 (N+1),
     nbr_idx int32). A periodic axis must be longer than twice the support.
     """
-    n = x.shape[0]
-    order, coord, side, ncell, cell_keys, cell_start, xs, hs = _sorted_cells(x, h, box)
-    dense = _dense_table(cell_keys, ncell, n)
+    n, dim = x.shape
+    order, origin, coord, side, ncell, first, cell_keys, cell_start, xs, hs = _sorted_cells(x, h, box)
+    box3 = np.zeros(3)
+    periodic = False
+    for d in range(dim):
+        box3[d] = box[d]
+        if box[d] > 0.0:
+            periodic = True
     gstart = np.zeros(n + 1, np.int64)
     nrev = np.zeros(n, np.int64)
     dummy = np.empty(0, np.int32)
-    _scan(x, h, box, order, coord, side, ncell, cell_keys, dense, cell_start, xs, hs, gstart, dummy, nrev, False)
+    _scan(dim, box3, periodic, order, origin, coord, side, ncell, first, cell_keys, cell_start, xs, hs,
+          gstart, dummy, nrev, False)
     for i in range(n):
         gstart[i + 1] += gstart[i]
     gidx = np.empty(gstart[n], np.int32)
-    _scan(x, h, box, order, coord, side, ncell, cell_keys, dense, cell_start, xs, hs, gstart, gidx, nrev, True)
+    _scan(dim, box3, periodic, order, origin, coord, side, ncell, first, cell_keys, cell_start, xs, hs,
+          gstart, gidx, nrev, True)
     if nrev.sum() == 0:
         return gstart, gidx
     # add the pairs found from one side only to the other side's list

@@ -39,6 +39,39 @@ from .kernels import kernel_w_dw
 from .neighbours import pair_r2
 
 
+@njit(cache=True, inline="always")
+def _vec3(a, i, dim):
+    """Row i of an (N, dim) array as three scalars (zeros for the unused axes)."""
+    a1 = a[i, 1] if dim > 1 else 0.0
+    a2 = a[i, 2] if dim > 2 else 0.0
+    return a[i, 0], a1, a2
+
+
+@njit(cache=True, inline="always")
+def _ten3(t, i, dim, scale):
+    """scale x t[i] of an (N, dim, dim) array as nine scalars, row by row (zeros outside dim)."""
+    t01 = t02 = t10 = t11 = t12 = t20 = t21 = t22 = 0.0
+    t00 = t[i, 0, 0] * scale
+    if dim > 1:
+        t01 = t[i, 0, 1] * scale
+        t10 = t[i, 1, 0] * scale
+        t11 = t[i, 1, 1] * scale
+    if dim > 2:
+        t02 = t[i, 0, 2] * scale
+        t12 = t[i, 1, 2] * scale
+        t20 = t[i, 2, 0] * scale
+        t21 = t[i, 2, 1] * scale
+        t22 = t[i, 2, 2] * scale
+    return t00, t01, t02, t10, t11, t12, t20, t21, t22
+
+
+@njit(cache=True, inline="always")
+def _min_image(dd, length):
+    if length > 0.0:
+        dd -= length * np.rint(dd / length)
+    return dd
+
+
 @njit(cache=True, parallel=True)
 def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
                av_alpha, av_beta, av_eta2,
@@ -55,45 +88,62 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
     Monaghan (2000) artificial stress R_i, used with f_ij = W(r)/W(dp).
     Writes drho kg/m^3/s, dv m/s^2, de J/kg/s (with ``stress``, including the
     stress work and the artificial stress's work, see the module docstring),
-    mu_max m/s (the
-    largest viscous mu_ij of each particle, for the Courant condition) and,
-    when given, epsdot and rot (N,d,d) 1/s.
+    mu_max m/s (the largest viscous mu_ij of each particle, for the Courant
+    condition) and, when given, epsdot and rot (N,d,d) 1/s.
+
+    Vectors and tensors are held in scalar locals (three and nine components,
+    zeros outside dim): no allocation per particle or per pair.
     """
     n = x.shape[0]
+    b0 = box[0]
+    b1 = box[1] if dim > 1 else 0.0
+    b2 = box[2] if dim > 2 else 0.0
+    periodic = b0 > 0.0 or b1 > 0.0 or b2 > 0.0
     for i in prange(n):
         rho_i = rho[i]
+        h_i = h[i]
+        cs_i = cs[i]
         p_rho2_i = P[i] / (rho_i * rho_i)
+        xi0, xi1, xi2 = _vec3(x, i, dim)
+        vi0, vi1, vi2 = _vec3(v, i, dim)
         drho_i = 0.0
         de_visc_i = 0.0
         de_art_i = 0.0
         de_stress_i = 0.0
         mu_max_i = 0.0
-        acc = np.zeros(3)
-        dxv = np.zeros(3)
-        dvv = np.zeros(3)
-        grad = np.zeros(3)
-        gradv = np.zeros((3, 3))
+        acc0 = acc1 = acc2 = 0.0
+        # velocity gradient dv^a/dx^b, row a
+        g00 = g01 = g02 = g10 = g11 = g12 = g20 = g21 = g22 = 0.0
+        # S_i / rho_i^2 and the artificial stress R_i
+        s00 = s01 = s02 = s10 = s11 = s12 = s20 = s21 = s22 = 0.0
+        r00 = r01 = r02 = r10 = r11 = r12 = r20 = r21 = r22 = 0.0
+        if stress is not None:
+            s00, s01, s02, s10, s11, s12, s20, s21, s22 = _ten3(stress, i, dim, 1.0 / (rho_i * rho_i))
+            if art_stress is not None:
+                r00, r01, r02, r10, r11, r12, r20, r21, r22 = _ten3(art_stress, i, dim, 1.0)
         for q in range(nbr_start[i], nbr_start[i + 1]):
             j = nbr_idx[q]
-            r2 = 0.0
-            vdotx = 0.0
-            for d in range(dim):
-                dd = x[i, d] - x[j, d]
-                if box[d] > 0.0:
-                    dd -= box[d] * np.rint(dd / box[d])
-                dxv[d] = dd
-                dvv[d] = v[i, d] - v[j, d]
-                r2 += dd * dd
-                vdotx += dvv[d] * dd
+            xj0, xj1, xj2 = _vec3(x, j, dim)
+            vj0, vj1, vj2 = _vec3(v, j, dim)
+            dx0 = xi0 - xj0
+            dx1 = xi1 - xj1
+            dx2 = xi2 - xj2
+            if periodic:
+                dx0 = _min_image(dx0, b0)
+                dx1 = _min_image(dx1, b1)
+                dx2 = _min_image(dx2, b2)
+            dv0 = vi0 - vj0
+            dv1 = vi1 - vj1
+            dv2 = vi2 - vj2
+            r2 = dx0 * dx0 + dx1 * dx1 + dx2 * dx2
+            vdotx = dv0 * dx0 + dv1 * dx1 + dv2 * dx2
             r = math.sqrt(r2)
-            h_ij = 0.5 * (h[i] + h[j])
+            h_ij = 0.5 * (h_i + h[j])
             w, dw = kernel_w_dw(kernel, dim, r, h_ij)
-            if r > 0.0:
-                f = dw / r
-            else:
-                f = 0.0
-            for d in range(dim):
-                grad[d] = f * dxv[d]
+            f = dw / r if r > 0.0 else 0.0
+            gr0 = f * dx0
+            gr1 = f * dx1
+            gr2 = f * dx2
             m_j = m[j]
             rho_j = rho[j]
             vgrad = f * vdotx
@@ -103,67 +153,98 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
             if vdotx < 0.0:
                 mu_ij = h_ij * vdotx / (r2 + av_eta2 * h_ij * h_ij)
                 rho_ij = 0.5 * (rho_i + rho_j)
-                c_ij = 0.5 * (cs[i] + cs[j])
+                c_ij = 0.5 * (cs_i + cs[j])
                 pi_ij = (-av_alpha * c_ij * mu_ij + av_beta * mu_ij * mu_ij) / rho_ij
                 if -mu_ij > mu_max_i:
                     mu_max_i = -mu_ij
             de_visc_i += 0.5 * m_j * pi_ij * vgrad
-            iso = p_rho2_i + P[j] / (rho_j * rho_j) + pi_ij
-            for d in range(dim):
-                acc[d] -= m_j * iso * grad[d]
+            iso = m_j * (p_rho2_i + P[j] / (rho_j * rho_j) + pi_ij)
+            acc0 -= iso * gr0
+            acc1 -= iso * gr1
+            acc2 -= iso * gr2
             if stress is not None:
-                rho2_i = rho_i * rho_i
-                rho2_j = rho_j * rho_j
-                fn = 0.0
+                t00, t01, t02, t10, t11, t12, t20, t21, t22 = _ten3(stress, j, dim, 1.0 / (rho_j * rho_j))
+                # (S_i/rho_i^2 + S_j/rho_j^2) . grad W
+                a0 = (s00 + t00) * gr0 + (s01 + t01) * gr1 + (s02 + t02) * gr2
+                a1 = (s10 + t10) * gr0 + (s11 + t11) * gr1 + (s12 + t12) * gr2
+                a2 = (s20 + t20) * gr0 + (s21 + t21) * gr1 + (s22 + t22) * gr2
                 if art_stress is not None:
                     w0, _ = kernel_w_dw(kernel, dim, art_stress_dp, h_ij)
-                    if w0 > 0.0:
-                        fn = (w / w0) ** art_stress_n
-                for a in range(dim):
-                    s = 0.0
-                    s_art = 0.0
-                    s_i = 0.0
-                    for b in range(dim):
-                        sab = stress[i, a, b] / rho2_i + stress[j, a, b] / rho2_j
-                        s_i += stress[i, a, b] * grad[b]
-                        if art_stress is not None:
-                            rab = fn * (art_stress[i, a, b] + art_stress[j, a, b])
-                            sab += rab
-                            s_art += rab * grad[b]
-                        s += sab * grad[b]
-                    acc[a] += m_j * s
-                    # stress work (S_i/rho_i^2) : m_j (v_j - v_i) (x) grad W, the exact partner of
-                    # the momentum term; and the artificial stress's work (antisymmetric pair sum)
-                    de_stress_i -= m_j * dvv[a] * s_i / rho2_i
-                    de_art_i -= 0.5 * m_j * dvv[a] * s_art
+                    fn = (w / w0) ** art_stress_n if w0 > 0.0 else 0.0
+                    u00, u01, u02, u10, u11, u12, u20, u21, u22 = _ten3(art_stress, j, dim, 1.0)
+                    ar0 = fn * ((r00 + u00) * gr0 + (r01 + u01) * gr1 + (r02 + u02) * gr2)
+                    ar1 = fn * ((r10 + u10) * gr0 + (r11 + u11) * gr1 + (r12 + u12) * gr2)
+                    ar2 = fn * ((r20 + u20) * gr0 + (r21 + u21) * gr1 + (r22 + u22) * gr2)
+                    a0 += ar0
+                    a1 += ar1
+                    a2 += ar2
+                    # the artificial stress's work (antisymmetric pair sum)
+                    de_art_i -= 0.5 * m_j * (dv0 * ar0 + dv1 * ar1 + dv2 * ar2)
+                acc0 += m_j * a0
+                acc1 += m_j * a1
+                acc2 += m_j * a2
+                # stress work (S_i/rho_i^2) : m_j (v_j - v_i) (x) grad W, the exact partner
+                # of the momentum term
+                si0 = s00 * gr0 + s01 * gr1 + s02 * gr2
+                si1 = s10 * gr0 + s11 * gr1 + s12 * gr2
+                si2 = s20 * gr0 + s21 * gr1 + s22 * gr2
+                de_stress_i -= m_j * (dv0 * si0 + dv1 * si1 + dv2 * si2)
             if epsdot is not None:
                 # velocity gradient dv^a/dx^b = sum_j (m_j/rho_j)(v_j^a - v_i^a) d_b W_ij
                 vol_j = m_j / rho_j
-                for a in range(dim):
-                    for b in range(dim):
-                        gradv[a, b] -= vol_j * dvv[a] * grad[b]
+                c0 = vol_j * dv0
+                c1 = vol_j * dv1
+                c2 = vol_j * dv2
+                g00 -= c0 * gr0
+                g01 -= c0 * gr1
+                g02 -= c0 * gr2
+                g10 -= c1 * gr0
+                g11 -= c1 * gr1
+                g12 -= c1 * gr2
+                g20 -= c2 * gr0
+                g21 -= c2 * gr1
+                g22 -= c2 * gr2
         drho[i] = drho_i
         de[i] = p_rho2_i * drho_i + de_visc_i + de_art_i + de_stress_i
         mu_max[i] = mu_max_i
-        for d in range(dim):
-            dv[i, d] = acc[d]
+        dv[i, 0] = acc0
+        if dim > 1:
+            dv[i, 1] = acc1
+        if dim > 2:
+            dv[i, 2] = acc2
         if epsdot is not None:
             if grad_corr is not None:
                 # Randles & Libersky: grad v <- (grad v) L_i
-                tmp = np.zeros((3, 3))
-                for a in range(dim):
-                    for b in range(dim):
-                        s = 0.0
-                        for c in range(dim):
-                            s += gradv[a, c] * grad_corr[i, c, b]
-                        tmp[a, b] = s
-                for a in range(dim):
-                    for b in range(dim):
-                        gradv[a, b] = tmp[a, b]
-            for a in range(dim):
-                for b in range(dim):
-                    epsdot[i, a, b] = 0.5 * (gradv[a, b] + gradv[b, a])
-                    rot[i, a, b] = 0.5 * (gradv[a, b] - gradv[b, a])
+                l00, l01, l02, l10, l11, l12, l20, l21, l22 = _ten3(grad_corr, i, dim, 1.0)
+                g00, g01, g02 = (g00 * l00 + g01 * l10 + g02 * l20, g00 * l01 + g01 * l11 + g02 * l21,
+                                 g00 * l02 + g01 * l12 + g02 * l22)
+                g10, g11, g12 = (g10 * l00 + g11 * l10 + g12 * l20, g10 * l01 + g11 * l11 + g12 * l21,
+                                 g10 * l02 + g11 * l12 + g12 * l22)
+                g20, g21, g22 = (g20 * l00 + g21 * l10 + g22 * l20, g20 * l01 + g21 * l11 + g22 * l21,
+                                 g20 * l02 + g21 * l12 + g22 * l22)
+            _store_rates(epsdot, rot, i, dim, g00, g01, g02, g10, g11, g12, g20, g21, g22)
+
+
+@njit(cache=True, inline="always")
+def _store_rates(epsdot, rot, i, dim, g00, g01, g02, g10, g11, g12, g20, g21, g22):
+    """Strain rate (symmetric part) and rotation rate (antisymmetric part) of grad v."""
+    epsdot[i, 0, 0] = g00
+    rot[i, 0, 0] = 0.0
+    if dim > 1:
+        epsdot[i, 0, 1] = epsdot[i, 1, 0] = 0.5 * (g01 + g10)
+        rot[i, 0, 1] = 0.5 * (g01 - g10)
+        rot[i, 1, 0] = 0.5 * (g10 - g01)
+        epsdot[i, 1, 1] = g11
+        rot[i, 1, 1] = 0.0
+    if dim > 2:
+        epsdot[i, 0, 2] = epsdot[i, 2, 0] = 0.5 * (g02 + g20)
+        epsdot[i, 1, 2] = epsdot[i, 2, 1] = 0.5 * (g12 + g21)
+        rot[i, 0, 2] = 0.5 * (g02 - g20)
+        rot[i, 2, 0] = 0.5 * (g20 - g02)
+        rot[i, 1, 2] = 0.5 * (g12 - g21)
+        rot[i, 2, 1] = 0.5 * (g21 - g12)
+        epsdot[i, 2, 2] = g22
+        rot[i, 2, 2] = 0.0
 
 
 @njit(cache=True, parallel=True)
@@ -174,35 +255,61 @@ def gradient_correction(dim, kernel, x, m, rho, h, box, nbr_start, nbr_idx, out)
     singular (isolated particles, free surfaces with few neighbours).
     """
     n = x.shape[0]
+    b0 = box[0]
+    b1 = box[1] if dim > 1 else 0.0
+    b2 = box[2] if dim > 2 else 0.0
     for i in prange(n):
-        M = np.zeros((dim, dim))
+        xi0, xi1, xi2 = _vec3(x, i, dim)
+        h_i = h[i]
+        m00 = m01 = m02 = m10 = m11 = m12 = m20 = m21 = m22 = 0.0
         for q in range(nbr_start[i], nbr_start[i + 1]):
             j = nbr_idx[q]
-            r2 = 0.0
-            dxv = np.zeros(3)
-            for d in range(dim):
-                dd = x[i, d] - x[j, d]
-                if box[d] > 0.0:
-                    dd -= box[d] * np.rint(dd / box[d])
-                dxv[d] = dd
-                r2 += dd * dd
-            r = math.sqrt(r2)
-            _, dw = kernel_w_dw(kernel, dim, r, 0.5 * (h[i] + h[j]))
+            xj0, xj1, xj2 = _vec3(x, j, dim)
+            d0 = _min_image(xi0 - xj0, b0)
+            d1 = _min_image(xi1 - xj1, b1)
+            d2 = _min_image(xi2 - xj2, b2)
+            r = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+            _, dw = kernel_w_dw(kernel, dim, r, 0.5 * (h_i + h[j]))
             if r > 0.0:
-                vol = m[j] / rho[j]
-                for a in range(dim):
-                    for b in range(dim):
-                        M[a, b] -= vol * dxv[a] * (dw / r) * dxv[b]
-        det = np.linalg.det(M)
-        if abs(det) > 1e-6:
-            Minv = np.linalg.inv(M)
-            for a in range(dim):
-                for b in range(dim):
-                    out[i, a, b] = Minv[a, b]
+                c = (m[j] / rho[j]) * (dw / r)
+                m00 -= c * d0 * d0
+                m01 -= c * d0 * d1
+                m02 -= c * d0 * d2
+                m10 -= c * d1 * d0
+                m11 -= c * d1 * d1
+                m12 -= c * d1 * d2
+                m20 -= c * d2 * d0
+                m21 -= c * d2 * d1
+                m22 -= c * d2 * d2
+        if dim == 1:
+            det = m00
+        elif dim == 2:
+            det = m00 * m11 - m01 * m10
         else:
-            for a in range(dim):
-                for b in range(dim):
-                    out[i, a, b] = 1.0 if a == b else 0.0
+            det = (m00 * (m11 * m22 - m12 * m21) - m01 * (m10 * m22 - m12 * m20)
+                   + m02 * (m10 * m21 - m11 * m20))
+        for a in range(dim):
+            for b in range(dim):
+                out[i, a, b] = 1.0 if a == b else 0.0
+        if abs(det) <= 1e-6:
+            continue
+        if dim == 1:
+            out[i, 0, 0] = 1.0 / m00
+        elif dim == 2:
+            out[i, 0, 0] = m11 / det
+            out[i, 0, 1] = -m01 / det
+            out[i, 1, 0] = -m10 / det
+            out[i, 1, 1] = m00 / det
+        else:
+            out[i, 0, 0] = (m11 * m22 - m12 * m21) / det
+            out[i, 0, 1] = (m02 * m21 - m01 * m22) / det
+            out[i, 0, 2] = (m01 * m12 - m02 * m11) / det
+            out[i, 1, 0] = (m12 * m20 - m10 * m22) / det
+            out[i, 1, 1] = (m00 * m22 - m02 * m20) / det
+            out[i, 1, 2] = (m02 * m10 - m00 * m12) / det
+            out[i, 2, 0] = (m10 * m21 - m11 * m20) / det
+            out[i, 2, 1] = (m01 * m20 - m00 * m21) / det
+            out[i, 2, 2] = (m00 * m11 - m01 * m10) / det
 
 
 @njit(cache=True, parallel=True)
