@@ -132,7 +132,7 @@ def _save_restart(path, sim, rec, k_out, wall_s, scene):
         if a is not None:
             arrays[f"p_{f}"] = a
     arrays["p_x0"] = sim.p.extra["x0"]
-    for k, a in sim.rates.items():
+    for k, a in sim.saved_rates().items():
         arrays[f"rate_{k}"] = a
     arrays["dt_table"] = sim.dt_table
     for k, a in rec.state().items():
@@ -196,8 +196,7 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
     if out_times[-1] < t_end * (1 - 1e-12):
         out_times.append(t_end)
     if restart:
-        for k, a in sim.rates.items():
-            a[...] = saved[f"rate_{k}"]
+        sim.restore_rates({k[5:]: saved[k] for k in saved if k.startswith("rate_")})
         sim.dt_table[...] = saved["dt_table"]
         sim._have_rates = meta["have_rates"]
         sim.time, sim.dt = meta["time"], meta["dt"]

@@ -26,6 +26,7 @@ from numba import njit
 
 __all__ = [
     "deviatoric_stress_rate",
+    "deviatoric_stress_rate_from_gradient",
     "second_invariant",
     "yield_stress",
     "von_mises_factor",
@@ -72,6 +73,30 @@ def deviatoric_stress_rate(S, epsdot, R, mu, dS):
             for c in range(d):
                 rot += S[a, c] * R[b, c] + S[c, b] * R[a, c]
             dev = epsdot[a, b]
+            if a == b:
+                dev -= third_tr
+            dS[a, b] = 2.0 * mu * dev + rot
+
+
+@njit(cache=True)
+def deviatoric_stress_rate_from_gradient(S, L, mu, dS):
+    """`deviatoric_stress_rate` with epsdot and R taken from the velocity gradient.
+
+    L : (d, d) float64, 1/s -- L^ab = dv^a/dx^b; epsdot = (L + L^T)/2,
+    R = (L - L^T)/2 (physics.md section 2). The engine stores L only, one
+    tensor per particle instead of two. dS must not alias S or L.
+    """
+    d = S.shape[0]
+    tr = 0.0
+    for c in range(d):
+        tr += L[c, c]
+    third_tr = tr / 3.0
+    for a in range(d):
+        for b in range(d):
+            rot = 0.0
+            for c in range(d):
+                rot += S[a, c] * 0.5 * (L[b, c] - L[c, b]) + S[c, b] * 0.5 * (L[a, c] - L[c, a])
+            dev = 0.5 * (L[a, b] + L[b, a])
             if a == b:
                 dev -= third_tr
             dS[a, b] = 2.0 * mu * dev + rot

@@ -86,15 +86,13 @@ def _cell_coord(xv, d, origin, side, ncell, box):
 def _sorted_cells(x, h, box):
     """Particles sorted by cell key, and the lookup from a key to its first sorted position.
 
-    Returns order (sorted position -> particle), coord (N,3) cell coordinates,
-    side, ncell, and either a dense table ``first`` (key -> number of particles
+    Returns order (sorted position -> particle), the grid origin, side, ncell, and either a dense table ``first`` (key -> number of particles
     with a smaller key, size n_cells + 1; counting sort) or, for a sparse grid,
     the occupied ``cell_keys`` with their ``cell_start`` (argsort), plus x and
     h in sorted order (zeros for the unused axes).
     """
     n, dim = x.shape
     origin, side, ncell = _cell_grid(x, h, box)
-    coord = np.zeros((n, 3), np.int64)
     keys = np.empty(n, np.int64)
     for i in prange(n):
         k = 0
@@ -102,7 +100,6 @@ def _sorted_cells(x, h, box):
             c = 0
             if d < dim:
                 c = _cell_coord(x[i, d], d, origin, side, ncell, box)
-            coord[i, d] = c
             k = k * ncell[d] + c
         keys[i] = k
     total = ncell[0] * ncell[1] * ncell[2]
@@ -145,7 +142,7 @@ def _sorted_cells(x, h, box):
         hs[p] = h[i]
         for d in range(dim):
             xs[p, d] = x[i, d]
-    return order, origin, coord, side, ncell, first, cell_keys, cell_start, xs, hs
+    return order, origin, side, ncell, first, cell_keys, cell_start, xs, hs
 
 
 @njit(cache=True, inline="always")
@@ -233,7 +230,7 @@ def _r2_periodic(x0, x1, x2, xs, q, box3):
 
 
 @njit(cache=True, parallel=True)
-def _scan(dim, box3, periodic, order, origin, coord, side, ncell, first, cell_keys, cell_start, xs, hs,
+def _scan(dim, box3, periodic, order, origin, side, ncell, first, cell_keys, cell_start, xs, hs,
           start, idx, nrev, fill):
     """Gather, for each particle i, the j with r_ij < SUPPORT h_i and r_ij < SUPPORT h_ij.
 
@@ -256,25 +253,30 @@ def _scan(dim, box3, periodic, order, origin, coord, side, ncell, first, cell_ke
         cnt = 0
         rev = 0
         base = start[i] if fill else 0
+        # cell coordinates, as the sort computed them
+        k0 = _cell_coord(x0, 0, origin, side, ncell, box3)
+        k1 = _cell_coord(x1, 1, origin, side, ncell, box3) if dim > 1 else 0
+        k2 = _cell_coord(x2, 2, origin, side, ncell, box3) if dim > 2 else 0
+        krow = k0 if dim == 1 else (k1 if dim == 2 else k2)
         oA, nA = 0, 1
         oB, nB = 0, 1
         if dim > 1:
-            oA, nA = _axis_range(coord[i, 0], ncell[0], box3[0] > 0.0, np.int64(np.ceil(s_i / side[0])))
+            oA, nA = _axis_range(k0, ncell[0], box3[0] > 0.0, np.int64(np.ceil(s_i / side[0])))
         if dim > 2:
-            oB, nB = _axis_range(coord[i, 1], ncell[1], box3[1] > 0.0, np.int64(np.ceil(s_i / side[1])))
+            oB, nB = _axis_range(k1, ncell[1], box3[1] > 0.0, np.int64(np.ceil(s_i / side[1])))
         reach_row = np.int64(np.ceil(s_i / side[row]))
-        lo1, hi1, lo2, hi2 = _row_ranges(coord[i, row] - reach_row, coord[i, row] + reach_row,
+        lo1, hi1, lo2, hi2 = _row_ranges(krow - reach_row, krow + reach_row,
                                          ncell[row], box3[row] > 0.0)
         for a in range(nA):
             cA = 0
             if dim > 1:
-                cA = _wrap_axis(coord[i, 0] + oA + a, ncell[0], box3[0] > 0.0)
+                cA = _wrap_axis(k0 + oA + a, ncell[0], box3[0] > 0.0)
                 if cA < 0:
                     continue
             for b in range(nB):
                 cB = 0
                 if dim > 2:
-                    cB = _wrap_axis(coord[i, 1] + oB + b, ncell[1], box3[1] > 0.0)
+                    cB = _wrap_axis(k1 + oB + b, ncell[1], box3[1] > 0.0)
                     if cB < 0:
                         continue
                 key0 = (cA * ncell[1] + cB) * ncell[2]
@@ -329,7 +331,7 @@ def build_neighbours(x, h, box):
     nbr_idx int32). A periodic axis must be longer than twice the support.
     """
     n, dim = x.shape
-    order, origin, coord, side, ncell, first, cell_keys, cell_start, xs, hs = _sorted_cells(x, h, box)
+    order, origin, side, ncell, first, cell_keys, cell_start, xs, hs = _sorted_cells(x, h, box)
     box3 = np.zeros(3)
     periodic = False
     for d in range(dim):
@@ -339,12 +341,12 @@ def build_neighbours(x, h, box):
     gstart = np.zeros(n + 1, np.int64)
     nrev = np.zeros(n, np.int64)
     dummy = np.empty(0, np.int32)
-    _scan(dim, box3, periodic, order, origin, coord, side, ncell, first, cell_keys, cell_start, xs, hs,
+    _scan(dim, box3, periodic, order, origin, side, ncell, first, cell_keys, cell_start, xs, hs,
           gstart, dummy, nrev, False)
     for i in range(n):
         gstart[i + 1] += gstart[i]
     gidx = np.empty(gstart[n], np.int32)
-    _scan(dim, box3, periodic, order, origin, coord, side, ncell, first, cell_keys, cell_start, xs, hs,
+    _scan(dim, box3, periodic, order, origin, side, ncell, first, cell_keys, cell_start, xs, hs,
           gstart, gidx, nrev, True)
     if nrev.sum() == 0:
         return gstart, gidx

@@ -75,21 +75,23 @@ def _min_image(dd, length):
 @njit(cache=True, parallel=True)
 def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
                av_alpha, av_beta, av_eta2,
-               stress, grad_corr, art_stress, art_stress_n, art_stress_dp,
-               drho, dv, de, mu_max, epsdot, rot):
+               stress, stress_scale, grad_corr, art_stress, art_stress_n, art_stress_dp,
+               drho, dv, de, mu_max, gradv):
     """Evaluate the pair sums for every particle.
 
     Reads x (N,d) m, v (N,d) m/s, m kg, rho kg/m^3, h m, P Pa, cs m/s, box (d,)
     periodic lengths (0 = open), the neighbour lists, and the optional
-    ``stress`` (N,d,d) Pa: the deviatoric stress as it enters the momentum
-    equation (already reduced by damage and divided by distention);
+    ``stress`` (N,d,d) Pa, the deviatoric stress S, with ``stress_scale`` (N,):
+    the momentum equation sees stress_scale S ((1 - D)/alpha, damage and
+    distention; None = 1);
     ``grad_corr`` (N,d,d): the Randles & Libersky correction applied to the
     velocity gradient; ``art_stress`` (N,d,d) m^2/s^2 Pa-per-density^2: the
     Monaghan (2000) artificial stress R_i, used with f_ij = W(r)/W(dp).
     Writes drho kg/m^3/s, dv m/s^2, de J/kg/s (with ``stress``, including the
     stress work and the artificial stress's work, see the module docstring),
     mu_max m/s (the largest viscous mu_ij of each particle, for the Courant
-    condition) and, when given, epsdot and rot (N,d,d) 1/s.
+    condition) and, when given, the velocity gradient gradv (N,d,d) 1/s,
+    gradv[i, a, b] = dv^a/dx^b (gradient-corrected when grad_corr is given).
 
     Vectors and tensors are held in scalar locals (three and nine components,
     zeros outside dim): no allocation per particle or per pair.
@@ -118,7 +120,8 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
         s00 = s01 = s02 = s10 = s11 = s12 = s20 = s21 = s22 = 0.0
         r00 = r01 = r02 = r10 = r11 = r12 = r20 = r21 = r22 = 0.0
         if stress is not None:
-            s00, s01, s02, s10, s11, s12, s20, s21, s22 = _ten3(stress, i, dim, 1.0 / (rho_i * rho_i))
+            sc_i = 1.0 if stress_scale is None else stress_scale[i]
+            s00, s01, s02, s10, s11, s12, s20, s21, s22 = _ten3(stress, i, dim, sc_i / (rho_i * rho_i))
             if art_stress is not None:
                 r00, r01, r02, r10, r11, r12, r20, r21, r22 = _ten3(art_stress, i, dim, 1.0)
         for q in range(nbr_start[i], nbr_start[i + 1]):
@@ -163,7 +166,8 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
             acc1 -= iso * gr1
             acc2 -= iso * gr2
             if stress is not None:
-                t00, t01, t02, t10, t11, t12, t20, t21, t22 = _ten3(stress, j, dim, 1.0 / (rho_j * rho_j))
+                sc_j = 1.0 if stress_scale is None else stress_scale[j]
+                t00, t01, t02, t10, t11, t12, t20, t21, t22 = _ten3(stress, j, dim, sc_j / (rho_j * rho_j))
                 # (S_i/rho_i^2 + S_j/rho_j^2) . grad W
                 a0 = (s00 + t00) * gr0 + (s01 + t01) * gr1 + (s02 + t02) * gr2
                 a1 = (s10 + t10) * gr0 + (s11 + t11) * gr1 + (s12 + t12) * gr2
@@ -189,7 +193,7 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
                 si1 = s10 * gr0 + s11 * gr1 + s12 * gr2
                 si2 = s20 * gr0 + s21 * gr1 + s22 * gr2
                 de_stress_i -= m_j * (dv0 * si0 + dv1 * si1 + dv2 * si2)
-            if epsdot is not None:
+            if gradv is not None:
                 # velocity gradient dv^a/dx^b = sum_j (m_j/rho_j)(v_j^a - v_i^a) d_b W_ij
                 vol_j = m_j / rho_j
                 c0 = vol_j * dv0
@@ -212,7 +216,7 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
             dv[i, 1] = acc1
         if dim > 2:
             dv[i, 2] = acc2
-        if epsdot is not None:
+        if gradv is not None:
             if grad_corr is not None:
                 # Randles & Libersky: grad v <- (grad v) L_i
                 l00, l01, l02, l10, l11, l12, l20, l21, l22 = _ten3(grad_corr, i, dim, 1.0)
@@ -222,29 +226,23 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
                                  g10 * l02 + g11 * l12 + g12 * l22)
                 g20, g21, g22 = (g20 * l00 + g21 * l10 + g22 * l20, g20 * l01 + g21 * l11 + g22 * l21,
                                  g20 * l02 + g21 * l12 + g22 * l22)
-            _store_rates(epsdot, rot, i, dim, g00, g01, g02, g10, g11, g12, g20, g21, g22)
+            _store_tensor(gradv, i, dim, g00, g01, g02, g10, g11, g12, g20, g21, g22)
 
 
 @njit(cache=True, inline="always")
-def _store_rates(epsdot, rot, i, dim, g00, g01, g02, g10, g11, g12, g20, g21, g22):
-    """Strain rate (symmetric part) and rotation rate (antisymmetric part) of grad v."""
-    epsdot[i, 0, 0] = g00
-    rot[i, 0, 0] = 0.0
+def _store_tensor(t, i, dim, t00, t01, t02, t10, t11, t12, t20, t21, t22):
+    """Nine scalars (row by row) into t[i] (the dim x dim block)."""
+    t[i, 0, 0] = t00
     if dim > 1:
-        epsdot[i, 0, 1] = epsdot[i, 1, 0] = 0.5 * (g01 + g10)
-        rot[i, 0, 1] = 0.5 * (g01 - g10)
-        rot[i, 1, 0] = 0.5 * (g10 - g01)
-        epsdot[i, 1, 1] = g11
-        rot[i, 1, 1] = 0.0
+        t[i, 0, 1] = t01
+        t[i, 1, 0] = t10
+        t[i, 1, 1] = t11
     if dim > 2:
-        epsdot[i, 0, 2] = epsdot[i, 2, 0] = 0.5 * (g02 + g20)
-        epsdot[i, 1, 2] = epsdot[i, 2, 1] = 0.5 * (g12 + g21)
-        rot[i, 0, 2] = 0.5 * (g02 - g20)
-        rot[i, 2, 0] = 0.5 * (g20 - g02)
-        rot[i, 1, 2] = 0.5 * (g12 - g21)
-        rot[i, 2, 1] = 0.5 * (g21 - g12)
-        epsdot[i, 2, 2] = g22
-        rot[i, 2, 2] = 0.0
+        t[i, 0, 2] = t02
+        t[i, 1, 2] = t12
+        t[i, 2, 0] = t20
+        t[i, 2, 1] = t21
+        t[i, 2, 2] = t22
 
 
 @njit(cache=True, parallel=True)

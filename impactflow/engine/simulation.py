@@ -24,7 +24,7 @@ from .kernels import KERNEL_NAMES
 from .neighbours import build_neighbours
 from .rates import gradient_correction, pair_rates, summation_density
 from .porous import PorosityTable, distention_rates, project_distention
-from .solid import artificial_stress, momentum_stress, solid_project, solid_rates
+from .solid import artificial_stress, momentum_stress_scale, solid_project, solid_rates
 
 
 class SimulationError(RuntimeError):
@@ -147,9 +147,13 @@ class Simulation:
         self.P = np.zeros(n)
         self.cs = np.zeros(n)
         self.mu_max = np.zeros(n)
-        self.dt_table = np.full((n, stepping.N_CRITERIA), np.inf)
-        self.rates = {"x": np.zeros((n, d)), "v": np.zeros((n, d)), "rho": np.zeros(n),
-                      "e": np.zeros(n), "h": np.zeros(n)}
+        # per-particle dt limits, one column per criterion (float32: the step is their
+        # minimum, and 7 significant digits of it are plenty)
+        self.dt_table = np.full((n, stepping.N_CRITERIA), np.inf, np.float32)
+        # time derivatives of the evolved fields at the last evaluated state; the rate of
+        # x is that state's velocity array itself (no copy), see `x_rate`
+        self.rates = {"v": np.zeros((n, d)), "rho": np.zeros(n), "e": np.zeros(n), "h": np.zeros(n)}
+        self.x_rate = None
         self.f_porous = None
         self.porous = bool(physics.porosity) and any(getattr(m, "has_porosity", False) for m in self.mt.materials)
         if not physics.porosity and any(getattr(m, "has_porosity", False) for m in self.mt.materials):
@@ -200,9 +204,8 @@ class Simulation:
         if p.S is None:
             p.S = np.zeros((n, d, d))
         self.rates["S"] = np.zeros((n, d, d))
-        self.Smom = np.zeros((n, d, d))
-        self.epsdot = np.zeros((n, d, d))
-        self.rot = np.zeros((n, d, d))
+        self.stress_scale = np.ones(n) if (self.ph.fracture or self.porous) else None
+        self.gradv = np.zeros((n, d, d))
         self.art = np.zeros((n, d, d)) if self.ph.artificial_stress > 0.0 else None
         self.corr = np.zeros((n, d, d)) if self.ph.gradient_correction else None
         if self.ph.fracture:
@@ -250,28 +253,29 @@ class Simulation:
                             p.rho, p.e, p.alpha, p.D13, self.P, self.cs)
         r = self.rates
         if ph.strength:
-            momentum_stress(p.S, p.D13, p.alpha, self.Smom)
+            if self.stress_scale is not None:
+                momentum_stress_scale(p.D13, p.alpha, self.stress_scale)
             if self.art is not None:
-                artificial_stress(self.P, self.Smom, p.rho, ph.artificial_stress, self.art)
+                artificial_stress(self.P, p.S, self.stress_scale, p.rho, ph.artificial_stress, self.art)
             if self.corr is not None:
                 gradient_correction(self.dim, self.kernel, p.x, p.m, p.rho, p.h, self.box, nbr_start,
                                     nbr_idx, self.corr)
             pair_rates(self.dim, self.kernel, p.x, p.v, p.m, p.rho, p.h, self.P, self.cs, self.box,
                        nbr_start, nbr_idx, ph.av_alpha, ph.av_beta, ph.av_eta2,
-                       self.Smom, self.corr, self.art, ph.artificial_stress_n, ph.particle_spacing,
-                       r["rho"], r["v"], r["e"], self.mu_max, self.epsdot, self.rot)
+                       p.S, self.stress_scale, self.corr, self.art, ph.artificial_stress_n, ph.particle_spacing,
+                       r["rho"], r["v"], r["e"], self.mu_max, self.gradv)
         else:
             pair_rates(self.dim, self.kernel, p.x, p.v, p.m, p.rho, p.h, self.P, self.cs, self.box,
                        nbr_start, nbr_idx, ph.av_alpha, ph.av_beta, ph.av_eta2,
-                       None, None, None, 0.0, 0.0,
-                       r["rho"], r["v"], r["e"], self.mu_max, None, None)
+                       None, None, None, None, 0.0, 0.0,
+                       r["rho"], r["v"], r["e"], self.mu_max, None)
         if p.driven is not None:
             stepping.hold_driven(p.driven, self.v_drive, p.v, r["v"])
         if ph.evolve_h:
             stepping.smoothing_length_rate(self.dim, p.h, p.rho, r["rho"], r["h"])
         else:
             r["h"][:] = 0.0
-        r["x"][:] = p.v
+        self.x_rate = p.v
         if self.porous:
             pt = self.pt
             distention_rates(p.mat, pt.evolution, pt.alpha_0, pt.crush_kind, pt.crush_rows, pt.tab_start,
@@ -281,13 +285,32 @@ class Simulation:
         if ph.strength:
             alpha_0 = self.pt.alpha_0 if self.porous else None
             solid_rates(p.mat, self.mt.mu, self.mt.K, self.mt.Y0, self.mt.e_melt, p.e, p.rho, p.h, self.P, p.S,
-                        self.epsdot, self.rot, r["S"], self.f_porous, p.D13, p.n_active, p.flaw_start,
+                        self.gradv, r["S"], self.f_porous, p.D13, p.n_active, p.flaw_start,
                         p.flaw_eps, p.n_flaws, r.get("D13"), p.alpha, r.get("alpha"), alpha_0,
                         ph.courant, self.dt_table)
         stepping.hydro_timesteps(self.dim, p.h, self.cs, self.mu_max, r["v"], p.e, r["e"], p.rho,
                                  r["rho"], ph.av_alpha, ph.av_beta, ph.courant, self.e_floor,
                                  p.driven, self.dt_table)
         return int(nbr_start[-1])
+
+    def _rate(self, name):
+        return self.x_rate if name == "x" else self.rates[name]
+
+    def saved_rates(self):
+        """The rates a restart needs (x's rate, the last evaluated velocity, included)."""
+        out = dict(self.rates)
+        if self.x_rate is not None:
+            out["x"] = self.x_rate
+        return out
+
+    def restore_rates(self, saved):
+        """Rates from `saved_rates` (a restart): x's rate goes into the mid-step state's v,
+        which the next predictor reads before overwriting it."""
+        for k, a in self.rates.items():
+            a[...] = saved[k]
+        if "x" in saved:
+            self.half.v[...] = saved["x"]
+            self.x_rate = self.half.v
 
     def _check_finite(self, p, step):
         for name in p.evolved():
@@ -320,15 +343,15 @@ class Simulation:
                 f"the floor dt_min = {self.ph.dt_min:.3g} s (limited by {crit} at particle {part})")
         fields = self.fields
         # predictor: half step with the last rates (positions with current velocities)
-        for name in fields:
+        for name in fields:  # x first: its rate (the last state's v) is read before half.v changes
             y = getattr(p, name)
-            stepping.axpy(getattr(half, name).reshape(-1), y.reshape(-1), 0.5 * dt, r[name].reshape(-1))
+            stepping.axpy(getattr(half, name).reshape(-1), y.reshape(-1), 0.5 * dt, self._rate(name).reshape(-1))
         self._project(half)
         self.stats.pairs += self.evaluate_rates(half)
         # corrector: full step with the mid-step rates
         for name in fields:
             y = getattr(p, name)
-            stepping.axpy(y.reshape(-1), y.reshape(-1), dt, r[name].reshape(-1))
+            stepping.axpy(y.reshape(-1), y.reshape(-1), dt, self._rate(name).reshape(-1))
         self._project(p)
         self.time += dt
         self.dt = dt

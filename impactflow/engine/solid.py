@@ -2,8 +2,8 @@
 
 Composes the pure kernels of `impactflow.strength` and `impactflow.fracture`:
 
-- `momentum_stress`: the deviatoric stress as it enters the momentum
-  equation, (1 - D) S / alpha (damage relieves it, Benz & Asphaug 1995;
+- `momentum_stress_scale`: the factor of the deviatoric stress as it enters
+  the momentum equation, (1 - D) S / alpha (damage relieves it, Benz & Asphaug 1995;
   porous material carries S/alpha, reference eq 3.13);
 - `artificial_stress`: Monaghan (2000) / Gray, Monaghan & Swift (2001) R_i
   from the principal stresses in tension, -eps sigma'_a / rho^2;
@@ -43,39 +43,40 @@ DAMAGE_FLOOR = 0.1
 
 
 @njit(cache=True, parallel=True)
-def momentum_stress(S, D13, alpha, out):
-    """out = (1 - D) S / alpha (Pa); D = 0 without a damage field, alpha = 1 without porosity."""
-    n, d, _ = S.shape
-    for i in prange(n):
+def momentum_stress_scale(D13, alpha, out):
+    """out = (1 - D) / alpha: the factor that turns S into the stress of the momentum
+    equation, (1 - D) S / alpha; D = 0 without a damage field, alpha = 1 without porosity.
+    A scalar per particle (the pair loop scales S_j itself) instead of a second tensor."""
+    for i in prange(out.shape[0]):
         f = 1.0
         if D13 is not None:
             f = strength.damage_strength_factor(D13[i] * D13[i] * D13[i])
         if alpha is not None:
             f /= alpha[i]
-        for a in range(d):
-            for b in range(d):
-                out[i, a, b] = f * S[i, a, b]
+        out[i] = f
 
 
 @njit(cache=True, parallel=True)
-def artificial_stress(P, Smom, rho, eps, out):
+def artificial_stress(P, S, scale, rho, eps, out):
     """Monaghan (2000) artificial stress R_i (N,d,d), Pa / (kg/m^3)^2.
 
-    Principal stresses sigma'_a of sigma = -P I + S (stored block); where
+    Principal stresses sigma'_a of sigma = -P I + scale S (stored block; scale
+    per particle from `momentum_stress_scale`, None = 1); where
     sigma'_a > 0 (tension), R'_a = -eps sigma'_a / rho^2, else 0; R rotated back.
     In 1-D and 2-D the eigen-decomposition is in closed form (a LAPACK call
     per particle costs more than the pair loop at these sizes); 3-D uses eigh.
     """
-    n, d, _ = Smom.shape
+    n, d, _ = S.shape
     for i in prange(n):
         c = -eps / (rho[i] * rho[i])
+        f = 1.0 if scale is None else scale[i]
         if d == 1:
-            s = Smom[i, 0, 0] - P[i]
+            s = f * S[i, 0, 0] - P[i]
             out[i, 0, 0] = c * s if s > 0.0 else 0.0
         elif d == 2:
-            sxx = Smom[i, 0, 0] - P[i]
-            syy = Smom[i, 1, 1] - P[i]
-            sxy = 0.5 * (Smom[i, 0, 1] + Smom[i, 1, 0])
+            sxx = f * S[i, 0, 0] - P[i]
+            syy = f * S[i, 1, 1] - P[i]
+            sxy = 0.5 * f * (S[i, 0, 1] + S[i, 1, 0])
             mean = 0.5 * (sxx + syy)
             half = 0.5 * (sxx - syy)
             rad = math.sqrt(half * half + sxy * sxy)
@@ -101,7 +102,7 @@ def artificial_stress(P, Smom, rho, eps, out):
             sig = np.empty((d, d))
             for a in range(d):
                 for b in range(d):
-                    sig[a, b] = Smom[i, a, b]
+                    sig[a, b] = f * S[i, a, b]
                 sig[a, a] -= P[i]
             w, Q = np.linalg.eigh(sig)
             for a in range(d):
@@ -114,11 +115,12 @@ def artificial_stress(P, Smom, rho, eps, out):
 
 
 @njit(cache=True, parallel=True)
-def solid_rates(mat, mu, K, Y0, e_melt, e, rho, h, P, S, epsdot, rot, dS, f_porous,
+def solid_rates(mat, mu, K, Y0, e_melt, e, rho, h, P, S, gradv, dS, f_porous,
                 D13, n_active, flaw_start, flaw_eps, n_flaws, dD13, alpha, dalpha, alpha_0,
                 courant, dt_table):
     """Strength and fracture rates of every particle.
 
+    gradv (N,d,d) 1/s is the velocity gradient of `rates.pair_rates`.
     e (J/kg) and e_melt (per material) give the melt-softened yield stress
     for the plastic test of the stress criterion.  Writes dS (N,d,d) Pa/s, times f_porous (eq 3.12) when given (the
     S_mom : epsdot / rho heating is added to de by `rates.pair_rates`, from
@@ -135,7 +137,7 @@ def solid_rates(mat, mu, K, Y0, e_melt, e, rho, h, P, S, epsdot, rot, dS, f_poro
     n, d, _ = S.shape
     for i in prange(n):
         k = mat[i]
-        strength.deviatoric_stress_rate(S[i], epsdot[i], rot[i], mu[k], dS[i])
+        strength.deviatoric_stress_rate_from_gradient(S[i], gradv[i], mu[k], dS[i])
         if f_porous is not None:
             fi = f_porous[i]
             for a in range(d):

@@ -15,7 +15,7 @@ def test_artificial_stress_matches_eigendecomposition(d):
     P = rng.normal(size=n)
     rho = rng.uniform(0.5, 2.0, n)
     out = np.zeros((n, d, d))
-    artificial_stress(P, S, rho, eps, out)
+    artificial_stress(P, S, None, rho, eps, out)
     for i in range(n):
         w, Q = np.linalg.eigh(S[i] - P[i] * np.eye(d))
         ref = Q @ np.diag(np.where(w > 0.0, -eps * w / rho[i] ** 2, 0.0)) @ Q.T
@@ -27,7 +27,7 @@ def test_artificial_stress_hand_values_2d():
     S = np.zeros((3, 2, 2))
     S[2] = [[0.0, 1.0], [1.0, 0.0]]  # pure shear: principal +1 along (1,1)/sqrt2, -1 along (1,-1)/sqrt2
     P = np.array([-2.0, 2.0, 0.0])  # isotropic tension, isotropic compression, none
-    artificial_stress(P, S, np.array([1.0, 1.0, 2.0]), 0.3, out)
+    artificial_stress(P, S, None, np.array([1.0, 1.0, 2.0]), 0.3, out)
     np.testing.assert_allclose(out[0], -0.6 * np.eye(2))
     np.testing.assert_allclose(out[1], 0.0)
     np.testing.assert_allclose(out[2], -0.3 / 4.0 * 0.5 * np.ones((2, 2)))

@@ -220,3 +220,20 @@ def test_damage_strength_factor():
     assert damage_strength_factor(1.0) == 0.0
     assert damage_strength_factor(1.5) == 0.0
     assert damage_strength_factor(-0.5) == 1.0
+
+
+@pytest.mark.parametrize("d", [1, 2, 3])
+def test_stress_rate_from_gradient_equals_split_form(d):
+    # the engine stores L = grad v only; the rate must equal the epsdot/R form term by term
+    from impactflow.strength import deviatoric_stress_rate_from_gradient
+    rng = np.random.default_rng(d)
+    L = rng.normal(size=(d, d))
+    S = rng.normal(size=(d, d))
+    S = S + S.T
+    epsdot, R = _rates_from_gradient(L)
+    ref = np.empty((d, d))
+    out = np.empty((d, d))
+    deviatoric_stress_rate(S, epsdot, R, 7.0, ref)
+    deviatoric_stress_rate_from_gradient(S, L, 7.0, out)
+    np.testing.assert_allclose(out, ref, rtol=1e-13, atol=1e-13 * np.abs(ref).max())
+    assert np.abs(ref).max() > 1.0

@@ -34,7 +34,7 @@ def test_strengthless_scene_allocates_no_solid_fields():
     sim = Simulation(p, [water], Physics(dim=1, strength=water.has_strength, fracture=water.has_fracture))
     sim.step()
     assert p.S is None and p.D13 is None and p.alpha is None
-    assert "S" not in sim.rates and not hasattr(sim, "Smom")
+    assert "S" not in sim.rates and not hasattr(sim, "gradv") and not hasattr(sim, "stress_scale")
     assert set(sim.fields) == {"x", "v", "rho", "e", "h"}
 
 
