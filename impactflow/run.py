@@ -134,7 +134,8 @@ def _save_restart(path, sim, rec, k_out, wall_s, scene):
     arrays["p_x0"] = sim.p.extra["x0"]
     for k, a in sim.saved_rates().items():
         arrays[f"rate_{k}"] = a
-    arrays["dt_table"] = sim.dt_table
+    arrays["dt_min"] = sim.dt_min
+    arrays["dt_crit"] = sim.dt_crit
     for k, a in rec.state().items():
         arrays[f"rec_{k}"] = a
     meta = dict(time=sim.time, dt=sim.dt, steps=sim.stats.steps, pairs=sim.stats.pairs,
@@ -197,7 +198,12 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
         out_times.append(t_end)
     if restart:
         sim.restore_rates({k[5:]: saved[k] for k in saved if k.startswith("rate_")})
-        sim.dt_table[...] = saved["dt_table"]
+        if "dt_table" in saved:  # restart files before the compact dt limit: one column per criterion
+            sim.dt_min[...] = saved["dt_table"].min(axis=1)
+            sim.dt_crit[...] = saved["dt_table"].argmin(axis=1)
+        else:
+            sim.dt_min[...] = saved["dt_min"]
+            sim.dt_crit[...] = saved["dt_crit"]
         sim._have_rates = meta["have_rates"]
         sim.time, sim.dt = meta["time"], meta["dt"]
         sim.stats = RunStats(steps=meta["steps"], pairs=meta["pairs"], limiting=dict(meta["limiting"]))

@@ -83,17 +83,9 @@ def _cell_coord(xv, d, origin, side, ncell, box):
 
 
 @njit(cache=True, parallel=True)
-def _sorted_cells(x, h, box):
-    """Particles sorted by cell key, and the lookup from a key to its first sorted position.
-
-    Returns order (sorted position -> particle), the grid origin, side, ncell, and either a dense table ``first`` (key -> number of particles
-    with a smaller key, size n_cells + 1; counting sort) or, for a sparse grid,
-    the occupied ``cell_keys`` with their ``cell_start`` (argsort), plus x and
-    h in sorted order (zeros for the unused axes).
-    """
+def _cell_keys(x, box, origin, side, ncell, keys):
+    """Linear cell key of every particle into keys (int64)."""
     n, dim = x.shape
-    origin, side, ncell = _cell_grid(x, h, box)
-    keys = np.empty(n, np.int64)
     for i in prange(n):
         k = 0
         for d in range(3):
@@ -102,47 +94,60 @@ def _sorted_cells(x, h, box):
                 c = _cell_coord(x[i, d], d, origin, side, ncell, box)
             k = k * ncell[d] + c
         keys[i] = k
-    total = ncell[0] * ncell[1] * ncell[2]
-    if total <= DENSE_CELLS_PER_PARTICLE * max(n, 1024):
-        first = np.zeros(total + 1, np.int32)
-        for i in range(n):
-            first[keys[i] + 1] += 1
-        for k in range(total):
-            first[k + 1] += first[k]
-        fill = first[:-1].copy()
-        order = np.empty(n, np.int64)
-        for i in range(n):
-            k = keys[i]
-            order[fill[k]] = i
-            fill[k] += 1
-        cell_keys = np.empty(0, np.int64)
-        cell_start = np.empty(0, np.int64)
-    else:
-        first = np.empty(0, np.int32)
-        order = np.argsort(keys)
-        ncells = 0
-        for p in range(n):
-            if p == 0 or keys[order[p]] != keys[order[p - 1]]:
-                ncells += 1
-        cell_keys = np.empty(ncells, np.int64)
-        cell_start = np.empty(ncells + 1, np.int64)
-        c = -1
-        for p in range(n):
-            k = keys[order[p]]
-            if p == 0 or k != keys[order[p - 1]]:
-                c += 1
-                cell_keys[c] = k
-                cell_start[c] = p
-        cell_start[ncells] = n
-    # positions and h in cell order: the candidate loop then reads memory in sequence
-    xs = np.zeros((n, 3))
-    hs = np.empty(n)
+
+
+@njit(cache=True)
+def _counting_sort(keys, first, order):
+    """Dense grid: first[k] = number of particles with a smaller key (first has n_cells + 1
+    entries), order = particles by key (stable)."""
+    n = keys.size
+    first[:] = 0
+    for i in range(n):
+        first[keys[i] + 1] += 1
+    for k in range(first.size - 1):
+        first[k + 1] += first[k]
+    for i in range(n):
+        k = keys[i]
+        order[first[k]] = i
+        first[k] += 1
+    # first[k] now holds the end of cell k: shift back to the starts
+    for k in range(first.size - 1, 0, -1):
+        first[k] = first[k - 1]
+    first[0] = 0
+
+
+@njit(cache=True)
+def _sparse_sort(keys, order):
+    """Sparse grid: order by argsort, and the occupied cells' keys with their first positions."""
+    n = keys.size
+    order[:] = np.argsort(keys)
+    ncells = 0
+    for p in range(n):
+        if p == 0 or keys[order[p]] != keys[order[p - 1]]:
+            ncells += 1
+    cell_keys = np.empty(ncells, np.int64)
+    cell_start = np.empty(ncells + 1, np.int64)
+    c = -1
+    for p in range(n):
+        k = keys[order[p]]
+        if p == 0 or k != keys[order[p - 1]]:
+            c += 1
+            cell_keys[c] = k
+            cell_start[c] = p
+    cell_start[ncells] = n
+    return cell_keys, cell_start
+
+
+@njit(cache=True, parallel=True)
+def _gather_sorted(x, h, order, xs, hs):
+    """Positions and h in cell order (zeros on the unused axes): the candidate loop then
+    reads memory in sequence."""
+    n, dim = x.shape
     for p in prange(n):
         i = order[p]
         hs[p] = h[i]
-        for d in range(dim):
-            xs[p, d] = x[i, d]
-    return order, origin, side, ncell, first, cell_keys, cell_start, xs, hs
+        for d in range(3):
+            xs[p, d] = x[i, d] if d < dim else 0.0
 
 
 @njit(cache=True, inline="always")
@@ -323,64 +328,143 @@ def _scan(dim, box3, periodic, order, origin, side, ncell, first, cell_keys, cel
 
 
 @njit(cache=True)
+def _add_one_sided_pairs(x, h, box, start, idx, nrev, extra, own):
+    """Make the lists symmetric in place: the pairs that only the smaller-h side found
+    are appended to the other side's list.
+
+    start/idx hold each particle's own finds (compact CSR, idx with room for sum(nrev)
+    more entries). extra and own are scratch (int64, N). Returns the new total.
+    """
+    n, dim = x.shape
+    extra[:] = 0
+    for i in range(n):
+        if nrev[i] == 0:
+            continue
+        for q in range(start[i], start[i + 1]):
+            j = idx[q]
+            sj = SUPPORT * h[j]
+            if pair_r2(x, i, j, box, dim) >= sj * sj:
+                extra[j] += 1
+    # new start of i = old start + extras of all particles before i; move lists backwards
+    # (destinations never lie below their sources) and keep each own count
+    shift = 0
+    for i in range(n):
+        e = extra[i]
+        extra[i] = shift
+        shift += e
+    total = start[n] + shift
+    old_end = start[n]
+    for i in range(n - 1, -1, -1):
+        old_start = start[i]
+        cnt = old_end - old_start
+        new_start = old_start + extra[i]
+        if extra[i] > 0:
+            for k in range(cnt - 1, -1, -1):
+                idx[new_start + k] = idx[old_start + k]
+        own[i] = cnt
+        old_end = old_start
+        start[i] = new_start
+    start[n] = total
+    for i in range(n):
+        extra[i] = start[i] + own[i]  # next free slot of i's list
+    for i in range(n):
+        if nrev[i] == 0:
+            continue
+        for q in range(start[i], start[i] + own[i]):
+            j = idx[q]
+            sj = SUPPORT * h[j]
+            if pair_r2(x, i, j, box, dim) >= sj * sj:
+                idx[extra[j]] = i
+                extra[j] += 1
+    return total
+
+
+@njit(cache=True, parallel=True)
+def _count_total(start, nrev):
+    """Prefix-sum the counts in start[1:] into CSR starts; returns sum(nrev)."""
+    n = nrev.size
+    for i in range(n):
+        start[i + 1] += start[i]
+    r = 0
+    for i in prange(n):
+        r += nrev[i]
+    return r
+
+
+class NeighbourSearch:
+    """Neighbour lists rebuilt at every rate evaluation into buffers kept between builds.
+
+    No allocation per step once the buffers have grown to the run's size (the list
+    buffer keeps LIST_SLACK spare room), and so no heap churn: a run's peak memory is
+    its state plus one list. `build` returns (nbr_start int64 (N+1), nbr_idx int32);
+    both are views into the buffers, valid until the next build.
+    """
+
+    LIST_SLACK = 1.02
+
+    def __init__(self):
+        self._n = -1
+        self._first = np.zeros(1, np.int32)
+        self._idx = np.zeros(0, np.int32)
+
+    def _ensure(self, n):
+        if n != self._n:
+            self._n = n
+            self.order = np.empty(n, np.int64)
+            self.xs = np.zeros((n, 3))
+            self.hs = np.empty(n)
+            # the cell keys live in hs's memory: they are dead once the particles are sorted,
+            # before hs is filled (and hs is dead again after the scan: scratch for the fix-up)
+            self.keys = self.hs.view(np.int64)
+            self.start = np.zeros(n + 1, np.int64)
+            self.nrev = np.zeros(n, np.int32)
+
+    def build(self, x, h, box):
+        """Lists of all particles: x (N, dim) m, h (N,) m, box (dim,) periodic lengths (m, 0 = open)."""
+        n, dim = x.shape
+        self._ensure(n)
+        origin, side, ncell = _cell_grid(x, h, box)
+        _cell_keys(x, box, origin, side, ncell, self.keys)
+        total_cells = int(ncell[0] * ncell[1] * ncell[2])
+        if total_cells <= DENSE_CELLS_PER_PARTICLE * max(n, 1024):
+            if self._first.size < total_cells + 1:
+                self._first = np.empty(int(1.25 * total_cells) + 1, np.int32)
+            first = self._first[:total_cells + 1]
+            _counting_sort(self.keys, first, self.order)
+            cell_keys = np.empty(0, np.int64)
+            cell_start = np.empty(0, np.int64)
+        else:
+            first = np.empty(0, np.int32)
+            cell_keys, cell_start = _sparse_sort(self.keys, self.order)
+        _gather_sorted(x, h, self.order, self.xs, self.hs)
+        box3 = np.zeros(3)
+        box3[:dim] = box
+        periodic = bool(np.any(box3 > 0.0))
+        start = self.start
+        start[0] = 0
+        args = (dim, box3, periodic, self.order, origin, side, ncell, first, cell_keys, cell_start,
+                self.xs, self.hs)
+        _scan(*args, start, self._idx, self.nrev, False)
+        n_rev = int(_count_total(start, self.nrev))
+        need = int(start[n]) + n_rev
+        if self._idx.size < need:
+            self._idx = np.empty(int(self.LIST_SLACK * need) + 16, np.int32)
+        _scan(*args, start, self._idx, self.nrev, True)
+        total = int(start[n])
+        if n_rev > 0:
+            # keys (hs's memory) and order are free again: scratch for the symmetrising pass
+            total = _add_one_sided_pairs(x, h, box, start, self._idx, self.nrev, self.keys, self.order)
+        return start, self._idx[:total]
+
+
 def build_neighbours(x, h, box):
-    """Neighbour lists of all particles.
+    """Neighbour lists of all particles (fresh buffers; see `NeighbourSearch` to reuse them).
 
     x: (N, dim) positions (m); h: (N,) smoothing lengths (m); box: (dim,)
     periodic lengths (m), 0 for an open axis. Returns (nbr_start int64 (N+1),
     nbr_idx int32). A periodic axis must be longer than twice the support.
     """
-    n, dim = x.shape
-    order, origin, side, ncell, first, cell_keys, cell_start, xs, hs = _sorted_cells(x, h, box)
-    box3 = np.zeros(3)
-    periodic = False
-    for d in range(dim):
-        box3[d] = box[d]
-        if box[d] > 0.0:
-            periodic = True
-    gstart = np.zeros(n + 1, np.int64)
-    nrev = np.zeros(n, np.int64)
-    dummy = np.empty(0, np.int32)
-    _scan(dim, box3, periodic, order, origin, side, ncell, first, cell_keys, cell_start, xs, hs,
-          gstart, dummy, nrev, False)
-    for i in range(n):
-        gstart[i + 1] += gstart[i]
-    gidx = np.empty(gstart[n], np.int32)
-    _scan(dim, box3, periodic, order, origin, side, ncell, first, cell_keys, cell_start, xs, hs,
-          gstart, gidx, nrev, True)
-    if nrev.sum() == 0:
-        return gstart, gidx
-    # add the pairs found from one side only to the other side's list
-    extra = np.zeros(n, np.int64)
-    for i in range(n):
-        if nrev[i] == 0:
-            continue
-        for q in range(gstart[i], gstart[i + 1]):
-            j = gidx[q]
-            sj = SUPPORT * h[j]
-            if pair_r2(x, i, j, box, x.shape[1]) >= sj * sj:
-                extra[j] += 1
-    nbr_start = np.zeros(n + 1, np.int64)
-    for i in range(n):
-        nbr_start[i + 1] = nbr_start[i] + (gstart[i + 1] - gstart[i]) + extra[i]
-    nbr_idx = np.empty(nbr_start[n], np.int32)
-    fillpos = np.empty(n, np.int64)
-    for i in range(n):
-        k = nbr_start[i]
-        for q in range(gstart[i], gstart[i + 1]):
-            nbr_idx[k] = gidx[q]
-            k += 1
-        fillpos[i] = k
-    for i in range(n):
-        if nrev[i] == 0:
-            continue
-        for q in range(gstart[i], gstart[i + 1]):
-            j = gidx[q]
-            sj = SUPPORT * h[j]
-            if pair_r2(x, i, j, box, x.shape[1]) >= sj * sj:
-                nbr_idx[fillpos[j]] = i
-                fillpos[j] += 1
-    return nbr_start, nbr_idx
+    return NeighbourSearch().build(x, h, box)
 
 
 def brute_force_neighbours(x, h, box):

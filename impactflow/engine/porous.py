@@ -36,7 +36,7 @@ import numpy as np
 from numba import njit, prange
 
 from .. import porosity as po
-from .stepping import CRIT_DISTENTION
+from .stepping import CRIT_DISTENTION, limit_dt
 
 EVOLUTION_ALPHA_RHO = 0
 EVOLUTION_ALPHA_P = 1
@@ -95,10 +95,10 @@ def _cached_table(mat, kind, row, eos_kind, eos_params):
 @njit(cache=True, parallel=True)
 def distention_rates(mat, evolution, alpha_0, crush_kind, crush_rows, tab_start, rho_grid, alpha_grid,
                      dalpha_grid, eos_kind, eos_params, rho, e, alpha, P, drho, de, courant,
-                     dalpha, f, dt_table):
+                     dalpha, f, dt_min, dt_crit):
     """alpha_dot (1/s) into dalpha, the strength factor f into f (None: no strength)
-    and the distention column of dt_table (C alpha/|alpha_dot|: a relative
-    change of alpha of at most C per step).
+    and the distention dt limit into dt_min/dt_crit (C alpha/|alpha_dot|: a relative
+    change of alpha of at most C per step; see `stepping.limit_dt`).
 
     Compaction only: alpha_dot = 0 (f = 1) while unloading or while the
     state lies inside the crush curve (elastic reloading after unloading).
@@ -130,7 +130,7 @@ def distention_rates(mat, evolution, alpha_0, crush_kind, crush_rows, tab_start,
         dalpha[i] = a_dot
         if f is not None:
             f[i] = fi
-        dt_table[i, CRIT_DISTENTION] = po.distention_timestep(a, a_dot, courant, 0.0)
+        limit_dt(dt_min, dt_crit, i, po.distention_timestep(a, a_dot, courant, 0.0), CRIT_DISTENTION)
 
 
 @njit(cache=True)

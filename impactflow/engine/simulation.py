@@ -21,7 +21,8 @@ import numpy as np
 from .. import eos as eos_mod
 from . import stepping
 from .kernels import KERNEL_NAMES
-from .neighbours import build_neighbours
+from .neighbours import NeighbourSearch
+from .particles import EVOLVED, Particles
 from .rates import gradient_correction, pair_rates, summation_density
 from .porous import PorosityTable, distention_rates, project_distention
 from .solid import artificial_stress, momentum_stress_scale, solid_project, solid_rates
@@ -147,13 +148,15 @@ class Simulation:
         self.P = np.zeros(n)
         self.cs = np.zeros(n)
         self.mu_max = np.zeros(n)
-        # per-particle dt limits, one column per criterion (float32: the step is their
-        # minimum, and 7 significant digits of it are plenty)
-        self.dt_table = np.full((n, stepping.N_CRITERIA), np.inf, np.float32)
+        # per-particle dt limit (s) and the criterion that sets it (an index into
+        # stepping.CRITERIA); float32: 7 significant digits of a step are plenty
+        self.dt_min = np.full(n, np.inf, np.float32)
+        self.dt_crit = np.zeros(n, np.int8)
         # time derivatives of the evolved fields at the last evaluated state; the rate of
         # x is that state's velocity array itself (no copy), see `x_rate`
         self.rates = {"v": np.zeros((n, d)), "rho": np.zeros(n), "e": np.zeros(n), "h": np.zeros(n)}
         self.x_rate = None
+        self.neighbours = NeighbourSearch()
         self.f_porous = None
         self.porous = bool(physics.porosity) and any(getattr(m, "has_porosity", False) for m in self.mt.materials)
         if not physics.porosity and any(getattr(m, "has_porosity", False) for m in self.mt.materials):
@@ -167,11 +170,10 @@ class Simulation:
             particles.alpha = None  # alpha = 1 everywhere: the non-porous model, no porosity code
         if physics.strength:
             self._setup_strength(particles)
-        self.half = particles.copy()
         # the mid-step state shares every field that is not integrated in time
         # (the active-flaw count is monotone state updated at the mid-step)
-        for name in ("m", "mat", "driven", "n_active", "n_flaws", "flaw_start", "flaw_eps"):
-            setattr(self.half, name, getattr(particles, name))
+        self.half = Particles(**{name: (val.copy() if name in EVOLVED and val is not None else val)
+                                 for name, val in particles.__dict__.items() if name != "extra"})
         self.time = 0.0
         self.dt = None
         self.stats = RunStats()
@@ -218,22 +220,34 @@ class Simulation:
             self.rates["D13"] = np.zeros(n)
 
     def seed_flaws(self, p, seed):
-        """Weibull flaws per material with fracture parameters (Benz & Asphaug 1995)."""
+        """Weibull flaws per material with fracture parameters (Benz & Asphaug 1995).
+
+        Thresholds are stored as float32 (4 B per flaw, N ln N flaws): seven
+        significant digits of a Weibull strain threshold are far below what
+        k and m are known to, and the table is the largest per-particle field
+        of a fractured solid after the stress tensors.
+        """
         from .. import fracture
         n = p.n
-        counts = [[] for _ in range(n)]
+        tables = []
+        n_flaws = np.zeros(n, np.int64)
         for k, mat in enumerate(self.mt.materials):
             sel = np.nonzero(p.mat == k)[0]
             if sel.size == 0 or not getattr(mat, "has_fracture", False):
                 continue
             volume = float(np.sum(p.m[sel] / p.rho[sel]))
             table = fracture.seed_flaws(sel.size, volume, mat.weibull_k, mat.weibull_m, seed + k)
-            fs, fe = table[0], table[1]
-            for local, i in enumerate(sel):
-                counts[i] = fe[fs[local]:fs[local + 1]]
-        p.n_flaws = np.array([len(c) for c in counts], np.int64)
-        p.flaw_start = np.concatenate([[0], np.cumsum(p.n_flaws)]).astype(np.int64)
-        p.flaw_eps = np.concatenate([np.asarray(c, float) for c in counts]) if p.n_flaws.sum() else np.zeros(0)
+            n_flaws[sel] = table.n_flaws_per_particle
+            tables.append((sel, table))
+        flaw_start = np.zeros(n + 1, np.int64)
+        np.cumsum(n_flaws, out=flaw_start[1:])
+        flaw_eps = np.zeros(int(flaw_start[-1]), np.float32)
+        for sel, table in tables:
+            local_start = table.flaw_start[:-1]
+            dest = np.repeat(flaw_start[sel] - local_start, table.n_flaws_per_particle) + np.arange(
+                table.flaw_eps.size)
+            flaw_eps[dest] = table.flaw_eps
+        p.n_flaws, p.flaw_start, p.flaw_eps = n_flaws, flaw_start, flaw_eps
 
     # ------------------------------------------------------------------ pieces
     def _eos(self, p):
@@ -246,7 +260,7 @@ class Simulation:
     def evaluate_rates(self, p):
         """All time derivatives at state p, into self.rates; returns the pair count."""
         ph = self.ph
-        nbr_start, nbr_idx = build_neighbours(p.x, p.h, self.box)
+        nbr_start, nbr_idx = self.neighbours.build(p.x, p.h, self.box)
         if self.summation:
             summation_density(self.dim, self.kernel, p.x, p.m, p.h, self.box, nbr_start, nbr_idx, p.rho)
         stepping.update_eos(p.mat, self.mt.eos_kind, self.mt.eos_params, self.mt.clamp_tension,
@@ -276,21 +290,22 @@ class Simulation:
         else:
             r["h"][:] = 0.0
         self.x_rate = p.v
+        # the hydro criteria first: they set each particle's limit, the others lower it
+        stepping.hydro_timesteps(self.dim, p.h, self.cs, self.mu_max, r["v"], p.e, r["e"], p.rho,
+                                 r["rho"], ph.av_alpha, ph.av_beta, ph.courant, self.e_floor,
+                                 p.driven, self.dt_min, self.dt_crit)
         if self.porous:
             pt = self.pt
             distention_rates(p.mat, pt.evolution, pt.alpha_0, pt.crush_kind, pt.crush_rows, pt.tab_start,
                              pt.rho_grid, pt.alpha_grid, pt.dalpha_grid, self.mt.eos_kind, self.mt.eos_params,
                              p.rho, p.e, p.alpha, self.P, r["rho"], r["e"], ph.courant, r["alpha"],
-                             self.f_porous, self.dt_table)
+                             self.f_porous, self.dt_min, self.dt_crit)
         if ph.strength:
             alpha_0 = self.pt.alpha_0 if self.porous else None
             solid_rates(p.mat, self.mt.mu, self.mt.K, self.mt.Y0, self.mt.e_melt, p.e, p.rho, p.h, self.P, p.S,
                         self.gradv, r["S"], self.f_porous, p.D13, p.n_active, p.flaw_start,
                         p.flaw_eps, p.n_flaws, r.get("D13"), p.alpha, r.get("alpha"), alpha_0,
-                        ph.courant, self.dt_table)
-        stepping.hydro_timesteps(self.dim, p.h, self.cs, self.mu_max, r["v"], p.e, r["e"], p.rho,
-                                 r["rho"], ph.av_alpha, ph.av_beta, ph.courant, self.e_floor,
-                                 p.driven, self.dt_table)
+                        ph.courant, self.dt_min, self.dt_crit)
         return int(nbr_start[-1])
 
     def _rate(self, name):
@@ -324,7 +339,7 @@ class Simulation:
                     f"(last dt {self.dt:.3g} s limited by {crit}); stopping instead of writing NaN")
 
     def _next_dt(self):
-        dt, crit, part = stepping.min_timestep(self.dt_table, stepping.N_CRITERIA)
+        dt, crit, part = stepping.min_timestep(self.dt_min, self.dt_crit)
         return dt, stepping.CRITERIA[crit], int(part)
 
     # ------------------------------------------------------------------ stepping
@@ -417,7 +432,7 @@ class Simulation:
         rho in summation mode), which the step leaves at the mid-step state."""
         p = self.p
         if self.summation:
-            nbr_start, nbr_idx = build_neighbours(p.x, p.h, self.box)
+            nbr_start, nbr_idx = self.neighbours.build(p.x, p.h, self.box)
             summation_density(self.dim, self.kernel, p.x, p.m, p.h, self.box, nbr_start, nbr_idx, p.rho)
         stepping.update_eos(p.mat, self.mt.eos_kind, self.mt.eos_params, self.mt.clamp_tension,
                             p.rho, p.e, p.alpha, p.D13, self.P, self.cs)
@@ -425,7 +440,7 @@ class Simulation:
     def set_summation_density(self):
         """Replace rho by the SPH summation density of the current positions."""
         p = self.p
-        nbr_start, nbr_idx = build_neighbours(p.x, p.h, self.box)
+        nbr_start, nbr_idx = self.neighbours.build(p.x, p.h, self.box)
         summation_density(self.dim, self.kernel, p.x, p.m, p.h, self.box, nbr_start, nbr_idx, p.rho)
         self._have_rates = False
 

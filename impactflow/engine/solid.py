@@ -27,7 +27,7 @@ from numba import njit, prange
 
 from .. import fracture, porosity, strength
 from .porous import cap_total_damage
-from .stepping import CRIT_DAMAGE, CRIT_STRESS
+from .stepping import CRIT_DAMAGE, CRIT_STRESS, limit_dt
 
 # X_min of the state-variable dt criteria (Benz & Asphaug 1995): the yield
 # stress for S (S may change by about C Y per step: with X_min = 1e-2 Y the
@@ -117,7 +117,7 @@ def artificial_stress(P, S, scale, rho, eps, out):
 @njit(cache=True, parallel=True)
 def solid_rates(mat, mu, K, Y0, e_melt, e, rho, h, P, S, gradv, dS, f_porous,
                 D13, n_active, flaw_start, flaw_eps, n_flaws, dD13, alpha, dalpha, alpha_0,
-                courant, dt_table):
+                courant, dt_min, dt_crit):
     """Strength and fracture rates of every particle.
 
     gradv (N,d,d) 1/s is the velocity gradient of `rates.pair_rates`.
@@ -129,8 +129,8 @@ def solid_rates(mat, mu, K, Y0, e_melt, e, rho, h, P, S, gradv, dS, f_porous,
     fracture (D13 given) updates n_active (monotone) and writes dD13 (1/s):
     the tensile rate n_act c_g / R_s (c_g = 0.4 c_l, R_s = h) plus, with
     porosity (alpha, dalpha and per-material alpha_0 given), the compaction
-    rate of corrected eq 3.16; fills the stress and damage columns of
-    dt_table (the damage criterion sees the tensile rate only: the
+    rate of corrected eq 3.16; lowers dt_min/dt_crit by the stress and
+    damage criteria (the damage criterion sees the tensile rate only: the
     compaction rate diverges as D -> 0 and is bounded by the distention
     criterion and the damage cap instead).
     """
@@ -153,12 +153,9 @@ def solid_rates(mat, mu, K, Y0, e_melt, e, rho, h, P, S, gradv, dS, f_porous,
         plastic = math.sqrt(3.0 * strength.second_invariant(S[i])) >= PLASTIC_FRACTION * Y
         if ds_abs > 0.0 and not plastic and not (D13 is not None and D13[i] >= 1.0):
             floor = STRESS_FLOOR_FRACTION * Y0[k] if Y0[k] > 0.0 else STRESS_FLOOR_FRACTION * mu[k]
-            dt_table[i, CRIT_STRESS] = courant * (math.sqrt(s_abs) + floor) / math.sqrt(ds_abs)
-        else:
-            dt_table[i, CRIT_STRESS] = np.inf
+            limit_dt(dt_min, dt_crit, i, courant * (math.sqrt(s_abs) + floor) / math.sqrt(ds_abs), CRIT_STRESS)
         if D13 is not None:
             dD13[i] = 0.0
-            dt_table[i, CRIT_DAMAGE] = np.inf
             D = D13[i] * D13[i] * D13[i]
             if n_flaws[i] > 0 and mu[k] > 0.0:
                 smax = fracture.damaged_max_principal_stress(S[i], P[i], D)
@@ -169,7 +166,8 @@ def solid_rates(mat, mu, K, Y0, e_melt, e, rho, h, P, S, gradv, dS, f_porous,
                 if n_active[i] > 0 and D13[i] < 1.0:
                     cg = fracture.crack_speed(K[k], mu[k], rho[i])
                     dD13[i] = fracture.tensile_damage_rate(n_active[i], cg, h[i])
-                    dt_table[i, CRIT_DAMAGE] = fracture.damage_timestep(D13[i], dD13[i], courant, DAMAGE_FLOOR)
+                    limit_dt(dt_min, dt_crit, i, fracture.damage_timestep(D13[i], dD13[i], courant, DAMAGE_FLOOR),
+                             CRIT_DAMAGE)
             if alpha is not None:
                 dD13[i] += porosity.compaction_damage_rate(D, dalpha[i], alpha_0[k])
 

@@ -44,10 +44,20 @@ def update_eos(mat, eos_kind, eos_params, clamp_tension, rho, e, alpha, D13, P, 
         cs[i] = c
 
 
+@njit(cache=True, inline="always")
+def limit_dt(dt_min, dt_crit, i, value, crit):
+    """Lower particle i's dt limit to value (s) if it is smaller, recording the criterion."""
+    if value < dt_min[i]:
+        dt_min[i] = value
+        dt_crit[i] = crit
+
+
 @njit(cache=True, parallel=True)
 def hydro_timesteps(dim, h, cs, mu_max, dv, e, de, rho, drho, av_alpha, av_beta,
-                    courant, e_floor, driven, out):
-    """Per-particle dt limits (s) of physics.md section 7 into out[:, criterion].
+                    courant, e_floor, driven, dt_min, dt_crit):
+    """Per-particle dt limits (s) of physics.md section 7: the first criteria of a rate
+    evaluation, so they set dt_min (and dt_crit, the limiting criterion's index into
+    CRITERIA); the strength, damage and distention kernels then lower it.
 
     Courant: C h / (c + 1.2 (alpha_AV c + beta_AV mu_max)); force:
     C sqrt(h/|a|); energy and density: C (|X| + X_floor)/|dX/dt|.
@@ -55,39 +65,50 @@ def hydro_timesteps(dim, h, cs, mu_max, dv, e, de, rho, drho, av_alpha, av_beta,
     """
     n = h.shape[0]
     for i in prange(n):
-        out[i, CRIT_COURANT] = courant * h[i] / (cs[i] + 1.2 * (av_alpha * cs[i] + av_beta * mu_max[i]) + 1e-300)
+        dt_min[i] = courant * h[i] / (cs[i] + 1.2 * (av_alpha * cs[i] + av_beta * mu_max[i]) + 1e-300)
+        dt_crit[i] = CRIT_COURANT
         a2 = 0.0
         for d in range(dim):
             a2 += dv[i, d] * dv[i, d]
         a = math.sqrt(a2)
         if a > 0.0 and (driven is None or not driven[i]):
-            out[i, CRIT_FORCE] = courant * math.sqrt(h[i] / a)
-        else:
-            out[i, CRIT_FORCE] = np.inf
+            limit_dt(dt_min, dt_crit, i, courant * math.sqrt(h[i] / a), CRIT_FORCE)
         if de[i] != 0.0:
-            out[i, CRIT_ENERGY] = courant * (abs(e[i]) + e_floor) / abs(de[i])
-        else:
-            out[i, CRIT_ENERGY] = np.inf
+            limit_dt(dt_min, dt_crit, i, courant * (abs(e[i]) + e_floor) / abs(de[i]), CRIT_ENERGY)
         if drho[i] != 0.0:
-            out[i, CRIT_DENSITY] = courant * rho[i] / abs(drho[i])
-        else:
-            out[i, CRIT_DENSITY] = np.inf
+            limit_dt(dt_min, dt_crit, i, courant * rho[i] / abs(drho[i]), CRIT_DENSITY)
 
 
-@njit(cache=True)
-def min_timestep(table, ncrit):
-    """Smallest dt over particles and criteria: (dt, criterion, particle)."""
-    best = np.inf
-    crit = 0
+MIN_CHUNKS = 64
+
+
+@njit(cache=True, parallel=True)
+def min_timestep(dt_min, dt_crit):
+    """Smallest dt over particles: (dt s, criterion index, particle); a parallel
+    reduction over chunks (no atomics), ties to the lowest particle index."""
+    n = dt_min.shape[0]
+    nchunk = min(MIN_CHUNKS, max(n, 1))
+    best = np.full(nchunk, np.inf)
+    where = np.full(nchunk, -1, np.int64)
+    for c in prange(nchunk):
+        lo = c * n // nchunk
+        hi = (c + 1) * n // nchunk
+        b = np.inf
+        w = -1
+        for i in range(lo, hi):
+            if dt_min[i] < b:
+                b = dt_min[i]
+                w = i
+        best[c] = b
+        where[c] = w
+    dt = np.inf
     part = -1
-    n = table.shape[0]
-    for i in range(n):
-        for c in range(ncrit):
-            if table[i, c] < best:
-                best = table[i, c]
-                crit = c
-                part = i
-    return best, crit, part
+    for c in range(nchunk):
+        if best[c] < dt:
+            dt = best[c]
+            part = where[c]
+    crit = dt_crit[part] if part >= 0 else 0
+    return dt, crit, part
 
 
 @njit(cache=True, parallel=True)

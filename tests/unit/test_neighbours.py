@@ -48,3 +48,23 @@ def test_periodic_small_box_no_double_counting():
     for i in range(200):
         found = idx[start[i]:start[i + 1]].tolist()
         assert sorted(found) == sorted(ref[i])
+
+
+def test_reused_search_buffers_give_fresh_results():
+    # one NeighbourSearch across builds whose size, h spread, grid (dense or sparse) and
+    # periodicity change: its kept buffers never leak a previous build's lists
+    from impactflow.engine.neighbours import NeighbourSearch
+    search = NeighbourSearch()
+    rng = np.random.default_rng(7)
+    for n, spread, far, periodic in [(300, 1.0, False, False), (300, 3.0, False, True),
+                                     (200, 2.0, True, False), (400, 1.0, False, False)]:
+        x = rng.random((n, 3))
+        if far:
+            x[:3] *= 1e8
+        h = rng.uniform(1.0, spread, n) * 0.5 * n ** (-1.0 / 3.0) * 2.0
+        box = np.full(3, 1.0 if periodic else 0.0)
+        start, idx = search.build(x, h, box)
+        ref = brute_force_neighbours(x, h, box)
+        assert start.size == n + 1 and idx.size == start[-1]
+        for i in range(n):
+            assert sorted(idx[start[i]:start[i + 1]].tolist()) == sorted(ref[i]), (n, spread, i)
