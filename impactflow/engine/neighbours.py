@@ -23,7 +23,7 @@ The result is in compressed-row form: the neighbours of i are
 ``nbr_idx[nbr_start[i]:nbr_start[i+1]]`` (int32 indices).
 """
 import numpy as np
-from numba import njit, prange
+from numba import get_thread_id, njit, prange
 
 from .kernels import SUPPORT
 
@@ -35,6 +35,9 @@ DENSE_CELLS_PER_PARTICLE = 8
 # support volume in candidates) instead of 3^3 cells of side 2h (6.4x)
 CELL_FRACTION = 0.5
 HALF_SUPPORT = 0.5 * SUPPORT
+# slots past the lists' end where the branch-free fill pass drops rejected candidates
+# (one per thread, thread id modulo this)
+SPARE_SLOTS = 64
 SUPPORT2 = SUPPORT * SUPPORT
 
 
@@ -258,6 +261,8 @@ def _scan(dim, box3, periodic, order, origin, side, ncell, first, cell_keys, cel
         cnt = 0
         rev = 0
         base = start[i] if fill else 0
+        limit = start[i + 1] if fill else 0
+        spare = idx.size - 1 - get_thread_id() % SPARE_SLOTS if fill else 0
         # cell coordinates, as the sort computed them
         k0 = _cell_coord(x0, 0, origin, side, ncell, box3)
         k1 = _cell_coord(x1, 1, origin, side, ncell, box3) if dim > 1 else 0
@@ -308,6 +313,9 @@ def _scan(dim, box3, periodic, order, origin, side, ncell, first, cell_keys, cel
                             cnt += ok
                             rev += ok & (r2 >= SUPPORT2 * h_j * h_j)
                         continue
+                    # fill pass: branch-free too, each candidate written at the list's end
+                    # and kept when it qualifies; the list's own slots are exactly its
+                    # count, so the one slot past the end is the thread's spare slot
                     for q in range(q0, q1):
                         if periodic:
                             r2 = _r2_periodic(x0, x1, x2, xs, q, box3)
@@ -316,12 +324,13 @@ def _scan(dim, box3, periodic, order, origin, side, ncell, first, cell_keys, cel
                             d1 = x1 - xs[q, 1]
                             d2 = x2 - xs[q, 2]
                             r2 = d0 * d0 + d1 * d1 + d2 * d2
-                        if r2 >= s_i2 or q == p:
-                            continue
                         reach = HALF_SUPPORT * (h_i + hs[q])
-                        if r2 < reach * reach:
-                            idx[base + cnt] = order[q]
-                            cnt += 1
+                        ok = (r2 < s_i2) & (r2 < reach * reach) & (q != p)
+                        pos = base + cnt
+                        if pos >= limit:
+                            pos = spare
+                        idx[pos] = order[q]
+                        cnt += ok
         if not fill:
             start[i + 1] = cnt
             nrev[i] = rev
@@ -446,9 +455,9 @@ class NeighbourSearch:
                 self.xs, self.hs)
         _scan(*args, start, self._idx, self.nrev, False)
         n_rev = int(_count_total(start, self.nrev))
-        need = int(start[n]) + n_rev
+        need = int(start[n]) + n_rev + SPARE_SLOTS  # + the fill pass's spare slots
         if self._idx.size < need:
-            self._idx = np.empty(int(self.LIST_SLACK * need) + 16, np.int32)
+            self._idx = np.empty(int(self.LIST_SLACK * need), np.int32)
         _scan(*args, start, self._idx, self.nrev, True)
         total = int(start[n])
         if n_rev > 0:
