@@ -461,8 +461,10 @@ class NeighbourSearch:
         _scan(*args, start, self._idx, self.nrev, True)
         total = int(start[n])
         if n_rev > 0:
-            # keys (hs's memory) and order are free again: scratch for the symmetrising pass
-            total = _add_one_sided_pairs(x, h, box, start, self._idx, self.nrev, self.keys, self.order)
+            # keys (hs's memory) and xs are dead after the scan: scratch for the symmetrising
+            # pass (order is kept: the pair loops visit particles in cell order)
+            total = _add_one_sided_pairs(x, h, box, start, self._idx, self.nrev, self.keys,
+                                         self.xs.reshape(-1).view(np.int64)[:n])
         return start, self._idx[:total]
 
 

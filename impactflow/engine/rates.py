@@ -76,7 +76,7 @@ def _min_image(dd, length):
 def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
                av_alpha, av_beta, av_eta2,
                stress, stress_scale, grad_corr, art_stress, art_stress_n, art_stress_dp,
-               drho, dv, de, mu_max, gradv):
+               drho, dv, de, mu_max, gradv, visit):
     """Evaluate the pair sums for every particle.
 
     Reads x (N,d) m, v (N,d) m/s, m kg, rho kg/m^3, h m, P Pa, cs m/s, box (d,)
@@ -93,6 +93,10 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
     condition) and, when given, the velocity gradient gradv (N,d,d) 1/s,
     gradv[i, a, b] = dv^a/dx^b (gradient-corrected when grad_corr is given).
 
+    Particles are visited in the order ``visit`` (the neighbour search's cell
+    order): consecutive particles then share most neighbours, whose data stay
+    in cache whatever the particles' index order.
+
     Vectors and tensors are held in scalar locals (three and nine components,
     zeros outside dim): no allocation per particle or per pair.
     """
@@ -101,7 +105,8 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
     b1 = box[1] if dim > 1 else 0.0
     b2 = box[2] if dim > 2 else 0.0
     periodic = b0 > 0.0 or b1 > 0.0 or b2 > 0.0
-    for i in prange(n):
+    for k in prange(n):
+        i = visit[k]
         rho_i = rho[i]
         h_i = h[i]
         cs_i = cs[i]

@@ -277,12 +277,12 @@ class Simulation:
             pair_rates(self.dim, self.kernel, p.x, p.v, p.m, p.rho, p.h, self.P, self.cs, self.box,
                        nbr_start, nbr_idx, ph.av_alpha, ph.av_beta, ph.av_eta2,
                        p.S, self.stress_scale, self.corr, self.art, ph.artificial_stress_n, ph.particle_spacing,
-                       r["rho"], r["v"], r["e"], self.mu_max, self.gradv)
+                       r["rho"], r["v"], r["e"], self.mu_max, self.gradv, self.neighbours.order)
         else:
             pair_rates(self.dim, self.kernel, p.x, p.v, p.m, p.rho, p.h, self.P, self.cs, self.box,
                        nbr_start, nbr_idx, ph.av_alpha, ph.av_beta, ph.av_eta2,
                        None, None, None, None, 0.0, 0.0,
-                       r["rho"], r["v"], r["e"], self.mu_max, None)
+                       r["rho"], r["v"], r["e"], self.mu_max, None, self.neighbours.order)
         if p.driven is not None:
             stepping.hold_driven(p.driven, self.v_drive, p.v, r["v"])
         if ph.evolve_h:
