@@ -166,3 +166,76 @@ def run_suite(neighbours=60, sizes=SUITE_SIZES, physics=SUITE_PHYSICS, echo=prin
     last = f"ceiling pairs_per_s={pps:.4g} force_pairs_per_s={force:.4g}"
     echo(last)
     return lines + [last]
+
+
+CAMPAIGN_BENCH = """# impactflow bench --campaign: short 3-D impacts (the quickstart scene cut to {end_time} s),
+# a 4 x 4 grid over distention and speed: two kernel variants (solid at alpha_0 = 1,
+# porous solid at alpha_0 > 1), one thread per job.
+[scene.target]
+shape = "half-sphere"
+radius = 15.0
+material = "basalt"
+crush_curve = "preset"
+[scene.projectile]
+material = "iron"
+mass = 400.0
+density = 5500.0
+velocity = 10000.0
+angle = 90.0
+impact_point = [0.0, 0.0]
+[scene.resolution]
+target_particles = {particles}
+[scene.run]
+dimension = 3
+end_time = {end_time}
+output_every = {every}
+escape_velocity = 0.2
+[sweep]
+alpha0 = [1.0, 1.5, 2.0, 3.0]
+velocity = [4000.0, 6000.0, 8000.0, 10000.0]
+[execution]
+workers = 1
+threads_per_job = 1
+"""
+
+
+def run_campaign_bench(workers=2, particles=2000, end_time=0.004, echo=print):
+    """The 16-job campaign on 1 worker and on `workers` workers, end to end (cluster start,
+    kernel warm-up, jobs, reduction). Parallel efficiency = T_1 / (workers x T_workers); the
+    job-level figure divides the summed job wall times instead of T_1. Also each job's
+    first-step time (kernel load or compile plus the first output), by physics variant and
+    by its order on its worker: jobs after the first of a variant must not compile.
+    Returns the summary line."""
+    import tempfile
+    import xarray as xr
+    from .campaign import _warm_up, load_campaign, sweep
+    res = {}
+    with tempfile.TemporaryDirectory(prefix="impactflow-campaign-bench-") as tmp:
+        path = Path(tmp) / "campaign_bench.toml"
+        path.write_text(CAMPAIGN_BENCH.format(particles=particles, end_time=end_time, every=end_time / 4))
+        # compile (untimed) first: both timed runs then start from the same warm numba cache
+        _warm_up(load_campaign(path, output=Path(tmp) / "warm"), echo)
+        for w in (1, workers):
+            camp = load_campaign(path, output=Path(tmp) / f"workers{w}")
+            t0 = time.perf_counter()
+            sweep(camp, echo=lambda s: None, workers=w, threads_per_job=1)
+            wall = time.perf_counter() - t0
+            jobs = []
+            for job in camp.jobs:
+                with xr.open_dataset(camp.job_dir(job) / "summary.nc") as ds:
+                    jobs.append(dict(alpha0=job.params.get("alpha0"), wall=float(ds.attrs["wall_time_s"]),
+                                     first=float(ds.attrs["first_step_s"])))
+            res[w] = (wall, jobs)
+            echo(f"# campaign {len(camp.jobs)} jobs on {w} worker(s): {wall:.1f} s end to end, "
+                 f"jobs {sum(j['wall'] for j in jobs):.1f} s summed")
+    t1, jobs1 = res[1]
+    tw, jobsw = res[workers]
+    eff = t1 / (workers * tw)
+    eff_jobs = sum(j["wall"] for j in jobsw) / (workers * tw)
+    porous = [j["first"] for j in jobsw if (j["alpha0"] or 1.0) > 1.0]
+    solid = [j["first"] for j in jobsw if (j["alpha0"] or 1.0) == 1.0]
+    echo(f"# first-step time per job (s), {workers} workers: solid {', '.join(f'{v:.2f}' for v in solid)}; "
+         f"porous {', '.join(f'{v:.2f}' for v in porous)}")
+    return (f"campaign jobs={len(jobsw)} workers={workers} wall_1_s={t1:.4g} wall_{workers}_s={tw:.4g} "
+            f"efficiency={eff:.3f} job_efficiency={eff_jobs:.3f} "
+            f"first_step_max_s={max(j['first'] for j in jobsw):.3g} first_step_median_s={float(np.median([j['first'] for j in jobsw])):.3g}")

@@ -374,17 +374,22 @@ def cost_estimate(camp, updates_per_s=2.0e5):
 
 # ---------------------------------------------------------------- execution
 
+def _variant_key(scene):
+    """What selects a scene's compiled kernels: dimension, physics switches, kernel."""
+    from .scene_setup import scene_materials, select_physics
+    flags, _ = select_physics(scene, *scene_materials(scene))
+    ph = scene["physics"]
+    return (scene["run"]["dimension"], flags["strength"], flags["fracture"], flags["porosity"],
+            ph["artificial_stress"] > 0, ph["gradient_correction"], ph["kernel"])
+
+
 def _warm_up_scenes(scenes):
     """Compile (or load) the kernels of each distinct physics once, writing numba's disk cache."""
     from .engine.simulation import Simulation
-    from .scene_setup import build, scene_materials, select_physics
+    from .scene_setup import build
     seen = set()
     for scene in scenes:
-        # the kernel variant from the scene alone; particles are built only for a new variant
-        flags, _ = select_physics(scene, *scene_materials(scene))
-        ph = scene["physics"]
-        key = (scene["run"]["dimension"], flags["strength"], flags["fracture"], flags["porosity"],
-               ph["artificial_stress"] > 0, ph["gradient_correction"], ph["kernel"])
+        key = _variant_key(scene)  # particles are built only for a new variant
         if key in seen:
             continue
         seen.add(key)
@@ -395,21 +400,55 @@ def _warm_up_scenes(scenes):
     return len(seen)
 
 
+def _warm_marker():
+    """The file that lists the kernel variants already compiled into this numba cache."""
+    cache = os.environ.get("NUMBA_CACHE_DIR")
+    return Path(cache) / "impactflow-warm.json" if cache else None
+
+
+def _warmed_variants():
+    from . import _source_digest
+    marker = _warm_marker()
+    try:
+        data = json.loads(marker.read_text())
+    except (AttributeError, OSError, ValueError):
+        return set()
+    if data.get("digest") != _source_digest():
+        return set()
+    return {tuple(k) for k in data.get("variants", [])}
+
+
 def _warm_up(camp, echo):
     """Compile the kernels once, before jobs fan out, in a separate process.
 
     Not in the runner itself: once numba's parallel thread pool has run in
     the runner, its threads keep the cores busy while the runner waits on
     dask, and the workers ran 10-60x slower (measured: a 16-job campaign
-    took 277 s instead of 17 s).
+    took 277 s instead of 17 s). Skipped when every variant of the campaign
+    is listed in the cache's marker (an earlier warm-up compiled it): the
+    process start and kernel load cost seconds a short campaign feels.
     """
     import multiprocessing
+    from . import _source_digest
+    scenes = [job.scene for job in camp.jobs]
+    keys = {_variant_key(sc) for sc in scenes}
+    done = _warmed_variants()
+    if keys <= done:
+        echo(f"# kernels of {len(keys)} physics combination(s) already in the numba cache")
+        return
     t0 = time.perf_counter()
     ctx = multiprocessing.get_context("spawn")
     with ctx.Pool(1) as pool:
-        n = pool.apply(_warm_up_scenes, ([job.scene for job in camp.jobs],))
+        n = pool.apply(_warm_up_scenes, (scenes,))
     echo(f"# kernels compiled or loaded for {n} physics combination(s) in {time.perf_counter() - t0:.1f} s "
          f"(separate process)")
+    marker = _warm_marker()
+    if marker is not None:
+        try:
+            _atomic_write(marker, json.dumps({"digest": _source_digest(),
+                                              "variants": sorted(map(list, keys | done), key=str)}))
+        except OSError:
+            pass
 
 
 def make_client(camp, workers=None, threads_per_job=None, scheduler=None):

@@ -98,10 +98,19 @@ def materials(name):
 @click.option("--particles", type=int, default=None, help="One case: particle count N (default 100000).")
 @click.option("--neighbours", type=int, default=None, help="Mean neighbour count K (default 60).")
 @click.option("--steps", type=int, default=None, help="Timed steps of one case (default 10).")
-def bench(physics, particles, neighbours, steps):
+@click.option("--campaign", "campaign_workers", type=int, default=None, metavar="WORKERS",
+              help="Instead: a 16-job campaign end to end on 1 and on WORKERS dask workers "
+                   "(parallel efficiency, first-step times); prints one 'campaign ...' line.")
+def bench(physics, particles, neighbours, steps, campaign_workers):
     """Benchmark 3-D problems; with no option, the suite (hydro, solid, porous x N = 1e4, 1e5, 1e6,
     1 and 2 threads, the machine's pair-loop ceiling). Prints one 'bench ...' line per case."""
-    from .bench import run_bench, run_suite
+    from .bench import run_bench, run_campaign_bench, run_suite
+    if campaign_workers is not None:
+        if campaign_workers < 2:
+            raise UsageFailure(f"--campaign takes the number of workers to compare with 1, at least 2 "
+                               f"(got {campaign_workers})")
+        click.echo(run_campaign_bench(workers=campaign_workers, echo=click.echo))
+        return
     if physics is None and particles is None and steps is None:
         run_suite(neighbours or 60, echo=click.echo)
         return

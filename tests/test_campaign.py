@@ -267,3 +267,42 @@ def test_resolution_sweep_gives_extrapolated_beta_and_error_figure(tmp_path):
     from impactflow.report import make_report
     files = make_report(tmp_path / "camp" / "campaign.nc")
     assert any(f.name == "error_vs_walltime.png" for f in files)
+
+
+def test_warm_up_is_skipped_once_the_cache_holds_every_variant(tmp_path, monkeypatch):
+    # a campaign's kernel warm-up records its physics variants in the numba cache; a later
+    # campaign of the same variants skips the separate warm-up process, a new variant does not
+    from impactflow import campaign
+    monkeypatch.setattr(campaign, "_warm_marker", lambda: tmp_path / "warm.json")
+    calls = []
+
+    class FakePool:
+        def __init__(self, n):
+            pass
+
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *a):
+            return False
+
+        def apply(self, fn, args):
+            calls.append(len(args[0]))
+            return len({campaign._variant_key(s) for s in args[0]})
+
+    import multiprocessing
+    monkeypatch.setattr(multiprocessing, "get_context", lambda kind: type("C", (), {"Pool": FakePool}))
+    lines = []
+    two = load_campaign(write(tmp_path, "[sweep]\nalpha0 = [1.0, 1.5]\n"), output=tmp_path / "a")
+    campaign._warm_up(two, lines.append)
+    assert len(calls) == 1 and "2 physics combination(s)" in lines[-1]
+    campaign._warm_up(two, lines.append)
+    assert len(calls) == 1 and "already in the numba cache" in lines[-1]
+    one = load_campaign(write(tmp_path, "[sweep]\nalpha0 = [1.0, 3.0]\n", name="d.toml"), output=tmp_path / "b")
+    campaign._warm_up(one, lines.append)  # alpha0 = 3 is the porous variant already warmed
+    assert len(calls) == 1
+    strengthless = SCENE.replace('material = "basalt"', 'material = "water"')
+    other = load_campaign(write(tmp_path, "[sweep]\nvelocity = [1000.0]\n", name="e.toml", scene=strengthless),
+                          output=tmp_path / "c")
+    campaign._warm_up(other, lines.append)
+    assert len(calls) == 2
