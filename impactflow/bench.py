@@ -85,10 +85,12 @@ def run_bench(physics, n, neighbours, steps, echo=print):
     sim = build_case(physics, n, neighbours)
     sim.step()
     pairs0 = sim.stats.pairs
+    phase0 = dict(sim.stats.phase_s)
     t0 = time.perf_counter()
     for _ in range(steps):
         sim.step()
     wall = time.perf_counter() - t0
+    phases = {k: (v - phase0[k]) / steps for k, v in sim.stats.phase_s.items()}
     pairs = sim.stats.pairs - pairs0  # one rate evaluation per step
     per_step = wall / steps
     k_mean = pairs / (steps * sim.p.n)
@@ -96,7 +98,9 @@ def run_bench(physics, n, neighbours, steps, echo=print):
     echo(f"# wall per step {per_step * 1e3:.2f} ms, mean neighbours {k_mean:.1f}, "
          f"memory {sim.p.nbytes() / sim.p.n:.0f} B/particle in particle arrays, "
          f"peak RSS growth {peak:.0f} B/particle, threads {_threads()}")
-    echo("#case " + json.dumps(dict(step_s=per_step, peak_B_per_particle=peak, compile_s=compile_s,
+    echo("# per step: " + ", ".join(f"{k} {1e3 * v:.1f} ms ({100 * v / per_step:.0f} %)" for k, v in phases.items())
+         + f", other {1e3 * (per_step - sum(phases.values())):.1f} ms")
+    echo("#case " + json.dumps(dict(step_s=per_step, phases_s=phases, peak_B_per_particle=peak, compile_s=compile_s,
                                     updates_per_s=sim.p.n * steps / wall, pairs_per_s=pairs / wall,
                                     particles=sim.p.n, neighbours=k_mean, steps=steps, wall_s=wall)))
     return (f"bench physics={physics} particles={sim.p.n} neighbours={k_mean:.0f} steps={steps} "
@@ -110,6 +114,10 @@ def _threads():
 
 
 SUITE_PHYSICS = ("hydro", "solid", "porous")
+# the suite line's names of the per-step phases (ms): neighbour search, pair loops,
+# per-particle kernels, integration
+PHASE_FIELDS = {"neighbours": "search_ms", "pair_loops": "pairloop_ms", "particle_kernels": "kernels_ms",
+                "integration": "integrate_ms"}
 SUITE_SIZES = (10_000, 100_000, 1_000_000)
 SUITE_STEPS = {10_000: 10, 100_000: 4, 1_000_000: 2}
 CEILING_SCRIPT = Path(__file__).resolve().parents[2] / "shared" / "bench" / "pair_ceiling.py"
@@ -156,7 +164,8 @@ def run_suite(neighbours=60, sizes=SUITE_SIZES, physics=SUITE_PHYSICS, echo=prin
                     f"pairs_per_s={c2['pairs_per_s']:.4g} compile_s={c2['compile_s']:.3g} "
                     f"step_ms={1e3 * c2['step_s']:.4g} peak_B_per_particle={c2['peak_B_per_particle']:.0f} "
                     f"speedup_1to2_threads={c1['step_s'] / c2['step_s']:.2f} "
-                    f"ceiling_fraction={c2['pairs_per_s'] / force:.3f}")
+                    f"ceiling_fraction={c2['pairs_per_s'] / force:.3f} "
+                    + " ".join(f"{PHASE_FIELDS[k]}={1e3 * v:.4g}" for k, v in c2.get("phases_s", {}).items()))
             echo(line)
             lines.append(line)
         if len(times) >= 2:

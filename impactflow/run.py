@@ -121,7 +121,7 @@ class Recorder:
         return ds
 
 
-_STATE_FIELDS = ("x", "v", "m", "rho", "e", "h", "mat", "S", "D13", "alpha", "n_active", "n_flaws",
+_STATE_FIELDS = ("x", "v", "m", "rho", "e", "h", "mat", "S", "D13", "alpha", "n_active",
                  "flaw_start", "flaw_eps", "driven")
 
 

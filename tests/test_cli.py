@@ -78,6 +78,10 @@ def test_bench_suite_lines_and_ceiling_line(monkeypatch):
     for line in cases:
         fields = dict(kv.split("=") for kv in line.split()[1:])
         assert {"physics", "particles", "neighbours", "steps", "wall_s", "updates_per_s", "pairs_per_s",
-                "compile_s", "step_ms", "peak_B_per_particle", "speedup_1to2_threads", "ceiling_fraction"} <= set(fields)
+                "compile_s", "step_ms", "peak_B_per_particle", "speedup_1to2_threads", "ceiling_fraction",
+                "search_ms", "pairloop_ms", "kernels_ms", "integrate_ms"} <= set(fields)
         assert float(fields["updates_per_s"]) > 0 and float(fields["speedup_1to2_threads"]) > 0
+        # the phases are the step's profile: each positive, together about the step
+        phases = [float(fields[k]) for k in ("search_ms", "pairloop_ms", "kernels_ms", "integrate_ms")]
+        assert min(phases) > 0 and 0.5 * float(fields["step_ms"]) < sum(phases) <= 1.01 * float(fields["step_ms"])
     assert any("cost per step ~ N^" in l for l in out)

@@ -19,8 +19,8 @@ class Particles:
     rho kg/m^3, specific internal energy e J/kg, smoothing length h m,
     material index mat, and the optional solid/porous fields: deviatoric
     stress S (N,d,d) Pa, cube root of damage D13, distention alpha, per-
-    particle flaw thresholds (CSR: flaw_start, flaw_eps; counts n_flaws and
-    the active-flaw count n_active), and ``driven``,
+    particle flaw thresholds (CSR: flaw_start, flaw_eps; particle i has
+    flaw_start[i+1] - flaw_start[i] flaws, n_active of them active), and ``driven``,
     the particles whose velocity is prescribed (pistons, rigid walls)."""
 
     x: np.ndarray
@@ -34,7 +34,6 @@ class Particles:
     D13: Optional[np.ndarray] = None
     alpha: Optional[np.ndarray] = None
     n_active: Optional[np.ndarray] = None
-    n_flaws: Optional[np.ndarray] = None
     flaw_start: Optional[np.ndarray] = None
     flaw_eps: Optional[np.ndarray] = None
     driven: Optional[np.ndarray] = None

@@ -251,7 +251,7 @@ def _store_tensor(t, i, dim, t00, t01, t02, t10, t11, t12, t20, t21, t22):
 
 
 @njit(cache=True, parallel=True)
-def gradient_correction(dim, kernel, x, m, rho, h, box, nbr_start, nbr_idx, out):
+def gradient_correction(dim, kernel, x, m, rho, h, box, nbr_start, nbr_idx, out, visit):
     """Randles & Libersky (1996) linear correction L_i = (sum_j V_j (x_j - x_i) (x) grad_i W_ij)^-1.
 
     Writes out (N,d,d); falls back to the identity where the moment matrix is
@@ -261,7 +261,8 @@ def gradient_correction(dim, kernel, x, m, rho, h, box, nbr_start, nbr_idx, out)
     b0 = box[0]
     b1 = box[1] if dim > 1 else 0.0
     b2 = box[2] if dim > 2 else 0.0
-    for i in prange(n):
+    for k in prange(n):
+        i = visit[k]  # cell order, see pair_rates
         xi0, xi1, xi2 = _vec3(x, i, dim)
         h_i = h[i]
         m00 = m01 = m02 = m10 = m11 = m12 = m20 = m21 = m22 = 0.0
@@ -316,7 +317,7 @@ def gradient_correction(dim, kernel, x, m, rho, h, box, nbr_start, nbr_idx, out)
 
 
 @njit(cache=True, parallel=True)
-def summation_density(dim, kernel, x, m, h, box, nbr_start, nbr_idx, out):
+def summation_density(dim, kernel, x, m, h, box, nbr_start, nbr_idx, out, visit):
     """rho_i = m_i W(0, h_i) + sum_j m_j W(r_ij, h_ij) (kg/m^3), into out.
 
     Used to start a run from densities consistent with the particle
@@ -325,7 +326,8 @@ def summation_density(dim, kernel, x, m, h, box, nbr_start, nbr_idx, out):
     leave particles whose density and its rate disagree.
     """
     n = x.shape[0]
-    for i in prange(n):
+    for k in prange(n):
+        i = visit[k]  # cell order, see pair_rates
         w0, _ = kernel_w_dw(kernel, dim, 0.0, h[i])
         s = m[i] * w0
         for q in range(nbr_start[i], nbr_start[i + 1]):

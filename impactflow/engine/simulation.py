@@ -128,6 +128,13 @@ class RunStats:
     wall_time_s: float = 0.0
     limiting: dict = field(default_factory=dict)  # criterion -> number of steps it limited
     pairs: int = 0  # neighbour pairs summed over all rate evaluations
+    # wall time (s) by phase of the step: neighbour search, pair loops, per-particle
+    # kernels (EOS, strength, damage, porosity, dt criteria), integration (updates,
+    # projections, finiteness check)
+    phase_s: dict = field(default_factory=lambda: dict.fromkeys(PHASES, 0.0))
+
+
+PHASES = ("neighbours", "pair_loops", "particle_kernels", "integration")
 
 
 class Simulation:
@@ -216,7 +223,7 @@ class Simulation:
             if p.flaw_start is None:
                 self.seed_flaws(p, self.ph.seed)
             if p.n_active is None:
-                p.n_active = np.zeros(n, np.int64)
+                p.n_active = np.zeros(n, np.int32)
             self.rates["D13"] = np.zeros(n)
 
     def seed_flaws(self, p, seed):
@@ -247,7 +254,7 @@ class Simulation:
             dest = np.repeat(flaw_start[sel] - local_start, table.n_flaws_per_particle) + np.arange(
                 table.flaw_eps.size)
             flaw_eps[dest] = table.flaw_eps
-        p.n_flaws, p.flaw_start, p.flaw_eps = n_flaws, flaw_start, flaw_eps
+        p.flaw_start, p.flaw_eps = flaw_start, flaw_eps
 
     # ------------------------------------------------------------------ pieces
     def _eos(self, p):
@@ -260,9 +267,14 @@ class Simulation:
     def evaluate_rates(self, p):
         """All time derivatives at state p, into self.rates; returns the pair count."""
         ph = self.ph
+        phase = self.stats.phase_s
+        t0 = time.perf_counter()
         nbr_start, nbr_idx = self.neighbours.build(p.x, p.h, self.box)
+        t1 = time.perf_counter()
+        phase["neighbours"] += t1 - t0
         if self.summation:
-            summation_density(self.dim, self.kernel, p.x, p.m, p.h, self.box, nbr_start, nbr_idx, p.rho)
+            summation_density(self.dim, self.kernel, p.x, p.m, p.h, self.box, nbr_start, nbr_idx, p.rho,
+                              self.neighbours.order)
         stepping.update_eos(p.mat, self.mt.eos_kind, self.mt.eos_params, self.mt.clamp_tension,
                             p.rho, p.e, p.alpha, p.D13, self.P, self.cs)
         r = self.rates
@@ -273,7 +285,7 @@ class Simulation:
                 artificial_stress(self.P, p.S, self.stress_scale, p.rho, ph.artificial_stress, self.art)
             if self.corr is not None:
                 gradient_correction(self.dim, self.kernel, p.x, p.m, p.rho, p.h, self.box, nbr_start,
-                                    nbr_idx, self.corr)
+                                    nbr_idx, self.corr, self.neighbours.order)
             pair_rates(self.dim, self.kernel, p.x, p.v, p.m, p.rho, p.h, self.P, self.cs, self.box,
                        nbr_start, nbr_idx, ph.av_alpha, ph.av_beta, ph.av_eta2,
                        p.S, self.stress_scale, self.corr, self.art, ph.artificial_stress_n, ph.particle_spacing,
@@ -283,6 +295,8 @@ class Simulation:
                        nbr_start, nbr_idx, ph.av_alpha, ph.av_beta, ph.av_eta2,
                        None, None, None, None, 0.0, 0.0,
                        r["rho"], r["v"], r["e"], self.mu_max, None, self.neighbours.order)
+        t2 = time.perf_counter()
+        phase["pair_loops"] += t2 - t1
         if p.driven is not None:
             stepping.hold_driven(p.driven, self.v_drive, p.v, r["v"])
         if ph.evolve_h:
@@ -304,8 +318,9 @@ class Simulation:
             alpha_0 = self.pt.alpha_0 if self.porous else None
             solid_rates(p.mat, self.mt.mu, self.mt.K, self.mt.Y0, self.mt.e_melt, p.e, p.rho, p.h, self.P, p.S,
                         self.gradv, r["S"], self.f_porous, p.D13, p.n_active, p.flaw_start,
-                        p.flaw_eps, p.n_flaws, r.get("D13"), p.alpha, r.get("alpha"), alpha_0,
+                        p.flaw_eps, r.get("D13"), p.alpha, r.get("alpha"), alpha_0,
                         ph.courant, self.dt_min, self.dt_crit)
+        phase["particle_kernels"] += time.perf_counter() - t2
         return int(nbr_start[-1])
 
     def _rate(self, name):
@@ -349,6 +364,7 @@ class Simulation:
         if not self._have_rates:
             self.stats.pairs += self.evaluate_rates(p)
             self._have_rates = True
+        t_a = time.perf_counter()
         dt, crit, part = self._next_dt()
         if dt > dt_max:
             dt, crit = dt_max, "output"
@@ -362,7 +378,9 @@ class Simulation:
             y = getattr(p, name)
             stepping.axpy(getattr(half, name).reshape(-1), y.reshape(-1), 0.5 * dt, self._rate(name).reshape(-1))
         self._project(half)
+        t_b = time.perf_counter()
         self.stats.pairs += self.evaluate_rates(half)
+        t_c = time.perf_counter()
         # corrector: full step with the mid-step rates
         for name in fields:
             y = getattr(p, name)
@@ -375,6 +393,7 @@ class Simulation:
         rec = StepRecord(self.stats.steps, self.time, dt, crit, part)
         self.history.append(rec)
         self._check_finite(p, self.stats.steps)
+        self.stats.phase_s["integration"] += (t_b - t_a) + (time.perf_counter() - t_c)
         return rec
 
     def _project(self, p):
@@ -391,7 +410,7 @@ class Simulation:
                                pt.rho_grid, pt.alpha_grid, self.mt.eos_kind, self.mt.eos_params, p.rho, p.e,
                                p.alpha)
         if self.ph.strength:
-            solid_project(p.mat, self.mt.Y0, self.mt.e_melt, p.e, p.S, p.D13, p.n_active, p.n_flaws,
+            solid_project(p.mat, self.mt.Y0, self.mt.e_melt, p.e, p.S, p.D13, p.n_active, p.flaw_start,
                           p.alpha, self.pt.alpha_0 if self.porous else None)
 
     def run(self, t_end, callback=None, every=None, on_step=None):
@@ -433,7 +452,8 @@ class Simulation:
         p = self.p
         if self.summation:
             nbr_start, nbr_idx = self.neighbours.build(p.x, p.h, self.box)
-            summation_density(self.dim, self.kernel, p.x, p.m, p.h, self.box, nbr_start, nbr_idx, p.rho)
+            summation_density(self.dim, self.kernel, p.x, p.m, p.h, self.box, nbr_start, nbr_idx, p.rho,
+                              self.neighbours.order)
         stepping.update_eos(p.mat, self.mt.eos_kind, self.mt.eos_params, self.mt.clamp_tension,
                             p.rho, p.e, p.alpha, p.D13, self.P, self.cs)
 
@@ -441,7 +461,8 @@ class Simulation:
         """Replace rho by the SPH summation density of the current positions."""
         p = self.p
         nbr_start, nbr_idx = self.neighbours.build(p.x, p.h, self.box)
-        summation_density(self.dim, self.kernel, p.x, p.m, p.h, self.box, nbr_start, nbr_idx, p.rho)
+        summation_density(self.dim, self.kernel, p.x, p.m, p.h, self.box, nbr_start, nbr_idx, p.rho,
+                              self.neighbours.order)
         self._have_rates = False
 
     # ------------------------------------------------------------------ diagnostics

@@ -116,7 +116,7 @@ def artificial_stress(P, S, scale, rho, eps, out):
 
 @njit(cache=True, parallel=True)
 def solid_rates(mat, mu, K, Y0, e_melt, e, rho, h, P, S, gradv, dS, f_porous,
-                D13, n_active, flaw_start, flaw_eps, n_flaws, dD13, alpha, dalpha, alpha_0,
+                D13, n_active, flaw_start, flaw_eps, dD13, alpha, dalpha, alpha_0,
                 courant, dt_min, dt_crit):
     """Strength and fracture rates of every particle.
 
@@ -157,7 +157,7 @@ def solid_rates(mat, mu, K, Y0, e_melt, e, rho, h, P, S, gradv, dS, f_porous,
         if D13 is not None:
             dD13[i] = 0.0
             D = D13[i] * D13[i] * D13[i]
-            if n_flaws[i] > 0 and mu[k] > 0.0:
+            if flaw_start[i + 1] > flaw_start[i] and mu[k] > 0.0:
                 smax = fracture.damaged_max_principal_stress(S[i], P[i], D)
                 E = fracture.young_modulus(K[k], mu[k])
                 eps = fracture.local_strain(smax, D, E)
@@ -173,7 +173,7 @@ def solid_rates(mat, mu, K, Y0, e_melt, e, rho, h, P, S, gradv, dS, f_porous,
 
 
 @njit(cache=True, parallel=True)
-def solid_project(mat, Y0, e_melt, e, S, D13, n_active, n_flaws, alpha, alpha_0):
+def solid_project(mat, Y0, e_melt, e, S, D13, n_active, flaw_start, alpha, alpha_0):
     """After an update: S radially returned onto the von Mises surface with
     Y = Y0 (1 - e/e_melt); D^(1/3) capped by (n_act/n_i)^(1/3) and 1, or,
     with porosity (alpha given), by `porous.cap_total_damage`."""
@@ -184,6 +184,7 @@ def solid_project(mat, Y0, e_melt, e, S, D13, n_active, n_flaws, alpha, alpha_0)
         strength.radial_return(S[i], Y)
         if D13 is not None:
             if alpha is not None:
-                D13[i] = cap_total_damage(D13[i], n_active[i], n_flaws[i], alpha[i], alpha_0[k])
+                D13[i] = cap_total_damage(D13[i], n_active[i], flaw_start[i + 1] - flaw_start[i], alpha[i],
+                                          alpha_0[k])
             else:
-                D13[i] = fracture.cap_damage_cbrt(D13[i], n_active[i], n_flaws[i])
+                D13[i] = fracture.cap_damage_cbrt(D13[i], n_active[i], flaw_start[i + 1] - flaw_start[i])

@@ -46,12 +46,12 @@ def test_fracture_seeds_flaws_and_damage_stays_bounded():
     v = np.where(x[:, 0] < 1.0, -20.0, 20.0)[:, None]  # pulled apart: tension in the middle
     p = Particles.create(x, v, basalt.rho0 * dx, basalt.rho0, 0.0, 2.0 * dx)
     sim = Simulation(p, [basalt], Physics(dim=1, strength=True, fracture=True, seed=7))
-    assert p.n_flaws.min() >= 1 and p.flaw_eps.size >= n
+    assert np.diff(p.flaw_start).min() >= 1 and p.flaw_eps.size >= n
     sim.run(2e-5)
     D = p.D13 ** 3
     assert np.all((D >= 0) & (D <= 1))
     assert D[np.abs(x[:, 0] - 1.0) < 0.1].max() > 0.5  # fractured where it is pulled apart
-    assert np.all(p.n_active <= p.n_flaws)
+    assert np.all(p.n_active <= np.diff(p.flaw_start))
 
 
 def test_spall_damage_near_predicted_plane():
