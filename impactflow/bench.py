@@ -148,14 +148,21 @@ def run_ceiling(path=None):
 
 def run_suite(neighbours=60, sizes=SUITE_SIZES, physics=SUITE_PHYSICS, echo=print):
     """Every physics x N at 2 and 1 threads, the scaling exponent, the ceiling; one line per case,
-    ending with the ceiling line."""
-    pps, force = run_ceiling()
-    echo(f"# ceiling (shared/bench/pair_ceiling.py --quick): pairs_per_s={pps:.3e} force_pairs_per_s={force:.3e}")
+    ending with the ceiling line.
+
+    The machine's load drifts (a shared VM), so the ceiling is measured right before each
+    case (in its own process, like the case): each case's ceiling_fraction divides by the
+    force-loop figure measured next to it, and the last line gives the median of all the
+    ceiling measurements (their spread is printed as a comment).
+    """
     lines = []
+    ceilings = []
     for ph in physics:
         times = []
         for n in sizes:
             steps = SUITE_STEPS.get(n, 4)
+            pps, force = run_ceiling()
+            ceilings.append((pps, force))
             c2 = run_case_subprocess(ph, n, neighbours, steps, 2)
             c1 = run_case_subprocess(ph, n, neighbours, steps, 1)
             times.append((c2["particles"], c2["step_s"]))
@@ -164,7 +171,7 @@ def run_suite(neighbours=60, sizes=SUITE_SIZES, physics=SUITE_PHYSICS, echo=prin
                     f"pairs_per_s={c2['pairs_per_s']:.4g} compile_s={c2['compile_s']:.3g} "
                     f"step_ms={1e3 * c2['step_s']:.4g} peak_B_per_particle={c2['peak_B_per_particle']:.0f} "
                     f"speedup_1to2_threads={c1['step_s'] / c2['step_s']:.2f} "
-                    f"ceiling_fraction={c2['pairs_per_s'] / force:.3f} "
+                    f"ceiling_fraction={c2['pairs_per_s'] / force:.3f} ceiling_force_pairs_per_s={force:.4g} "
                     + " ".join(f"{PHASE_FIELDS[k]}={1e3 * v:.4g}" for k, v in c2.get("phases_s", {}).items()))
             echo(line)
             lines.append(line)
@@ -172,6 +179,11 @@ def run_suite(neighbours=60, sizes=SUITE_SIZES, physics=SUITE_PHYSICS, echo=prin
             nn, tt = np.array(times).T
             expo = float(np.polyfit(np.log(nn), np.log(tt), 1)[0])
             echo(f"# {ph}: cost per step ~ N^{expo:.3f} from N = {int(nn[0])} to {int(nn[-1])}")
+    pps_all, force_all = (np.array(c) for c in zip(*ceilings))
+    pps, force = float(np.median(pps_all)), float(np.median(force_all))
+    echo(f"# ceiling (shared/bench/pair_ceiling.py --quick), {len(ceilings)} measurements, one before each case: "
+         f"force_pairs_per_s {force_all.min():.3e} .. {force_all.max():.3e}, "
+         f"pairs_per_s {pps_all.min():.3e} .. {pps_all.max():.3e}")
     last = f"ceiling pairs_per_s={pps:.4g} force_pairs_per_s={force:.4g}"
     echo(last)
     return lines + [last]
