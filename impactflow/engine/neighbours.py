@@ -457,7 +457,10 @@ class NeighbourSearch:
         n_rev = int(_count_total(start, self.nrev))
         need = int(start[n]) + n_rev + SPARE_SLOTS  # + the fill pass's spare slots
         if self._idx.size < need:
-            self._idx = np.empty(int(self.LIST_SLACK * need), np.int32)
+            # 2 % room at first; a list that keeps growing (compression) grows by 10 % steps,
+            # not by a reallocation at every build
+            grown = 1.1 * self._idx.size if self._idx.size else 0.0
+            self._idx = np.empty(int(max(self.LIST_SLACK * need, grown)), np.int32)
         _scan(*args, start, self._idx, self.nrev, True)
         total = int(start[n])
         if n_rev > 0:
