@@ -1,0 +1,51 @@
+"""The pair loops do not depend on the order particles are visited in; the dt reduction finds the minimum."""
+import numpy as np
+import pytest
+
+from impactflow.engine import rates, stepping
+from impactflow.engine.neighbours import build_neighbours
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_pair_rates_independent_of_visit_order(dim):
+    # each particle's sums run over its own list in its own order: visiting particles in
+    # another order (the engine uses the cell order) gives bit-identical rates
+    rng = np.random.default_rng(dim)
+    n = 500
+    x = rng.random((n, dim))
+    v = rng.normal(size=(n, dim))
+    m = rng.uniform(0.5, 1.5, n) / n
+    rho = rng.uniform(0.8, 1.2, n)
+    h = rng.uniform(0.8, 1.6, n) * n ** (-1.0 / dim)
+    P = rng.normal(size=n)
+    cs = rng.uniform(1.0, 2.0, n)
+    S = rng.normal(size=(n, dim, dim))
+    S = S + S.transpose(0, 2, 1)
+    scale = rng.uniform(0.2, 1.0, n)
+    box = np.zeros(dim)
+    start, idx = build_neighbours(x, h, box)
+    assert idx.size > 10 * n
+    out = []
+    for visit in (np.arange(n), rng.permutation(n)):
+        drho, dv, de, mu, g = np.zeros(n), np.zeros((n, dim)), np.zeros(n), np.zeros(n), np.zeros((n, dim, dim))
+        rates.pair_rates(dim, 0, x, v, m, rho, h, P, cs, box, start, idx, 1.0, 2.0, 0.01, S, scale, None, None,
+                         4.0, 0.0, drho, dv, de, mu, g, visit)
+        out.append((drho, dv, de, mu, g))
+    for a, b in zip(*out):
+        assert np.array_equal(a, b)
+    # the stress scale enters: scaling S by 2 with scale halved gives the same forces
+    drho2, dv2 = np.zeros(n), np.zeros((n, dim))
+    rates.pair_rates(dim, 0, x, v, m, rho, h, P, cs, box, start, idx, 1.0, 2.0, 0.01, 2.0 * S, 0.5 * scale, None,
+                     None, 4.0, 0.0, drho2, dv2, np.zeros(n), np.zeros(n), np.zeros((n, dim, dim)), np.arange(n))
+    np.testing.assert_allclose(dv2, out[0][1], rtol=1e-12, atol=1e-12 * np.abs(out[0][1]).max())
+
+
+def test_min_timestep_is_the_minimum_and_its_criterion():
+    rng = np.random.default_rng(1)
+    for n in (1, 5, 63, 64, 65, 1000):
+        dt_min = rng.uniform(1.0, 2.0, n).astype(np.float32)
+        dt_crit = rng.integers(0, stepping.N_CRITERIA, n).astype(np.int8)
+        k = int(rng.integers(0, n))
+        dt_min[k] = 0.5
+        dt, crit, part = stepping.min_timestep(dt_min, dt_crit)
+        assert part == k and dt == np.float32(0.5) and crit == dt_crit[k]
