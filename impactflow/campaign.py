@@ -406,14 +406,30 @@ def _warm_marker():
     return Path(cache) / "impactflow-warm.json" if cache else None
 
 
-def _warmed_variants():
+def _cache_stamp():
+    """What numba's cache entries are valid for: the package sources (content, and the
+    modification time and size numba checks per file) and numba's version."""
+    from importlib.metadata import version
     from . import _source_digest
+    h = hashlib.sha1(_source_digest().encode())
+    try:
+        h.update(version("numba").encode())
+    except Exception:
+        pass
+    root = Path(__file__).parent
+    for path in sorted(root.rglob("*.py")):
+        st = path.stat()
+        h.update(f"{path.relative_to(root)}:{st.st_mtime_ns}:{st.st_size}".encode())
+    return h.hexdigest()[:16]
+
+
+def _warmed_variants():
     marker = _warm_marker()
     try:
         data = json.loads(marker.read_text())
     except (AttributeError, OSError, ValueError):
         return set()
-    if data.get("digest") != _source_digest():
+    if data.get("stamp") != _cache_stamp():
         return set()
     return {tuple(k) for k in data.get("variants", [])}
 
@@ -425,11 +441,11 @@ def _warm_up(camp, echo):
     the runner, its threads keep the cores busy while the runner waits on
     dask, and the workers ran 10-60x slower (measured: a 16-job campaign
     took 277 s instead of 17 s). Skipped when every variant of the campaign
-    is listed in the cache's marker (an earlier warm-up compiled it): the
-    process start and kernel load cost seconds a short campaign feels.
+    is listed in the cache's marker (an earlier warm-up compiled it, and
+    neither the sources, their file stamps nor numba have changed since):
+    the process start and kernel load cost seconds a short campaign feels.
     """
     import multiprocessing
-    from . import _source_digest
     scenes = [job.scene for job in camp.jobs]
     keys = {_variant_key(sc) for sc in scenes}
     done = _warmed_variants()
@@ -445,7 +461,7 @@ def _warm_up(camp, echo):
     marker = _warm_marker()
     if marker is not None:
         try:
-            _atomic_write(marker, json.dumps({"digest": _source_digest(),
+            _atomic_write(marker, json.dumps({"stamp": _cache_stamp(),
                                               "variants": sorted(map(list, keys | done), key=str)}))
         except OSError:
             pass

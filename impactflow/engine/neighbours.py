@@ -170,6 +170,30 @@ def _first_position(first, cell_keys, cell_start, key):
 
 
 @njit(cache=True, inline="always")
+def _reach_cells(s, side, nc):
+    """Cells within reach s of a cell along an axis of nc cells of side `side`, at most nc
+    (a huge h then scans the whole axis once, and the cell arithmetic cannot overflow)."""
+    r = s / side
+    if r >= nc:
+        return nc
+    return np.int64(np.ceil(r))
+
+
+@njit(cache=True)
+def first_bad_particle(x, h):
+    """Index of the first particle with a non-finite position or a smoothing length that
+    is not finite and positive, or -1."""
+    n, dim = x.shape
+    for i in range(n):
+        if not (h[i] > 0.0 and h[i] < np.inf):
+            return i
+        for d in range(dim):
+            if not np.isfinite(x[i, d]):
+                return i
+    return -1
+
+
+@njit(cache=True, inline="always")
 def _axis_range(c, nc, periodic, reach_cells):
     """First offset and count of the cells to scan along one axis."""
     width = 2 * reach_cells + 1
@@ -271,10 +295,10 @@ def _scan(dim, box3, periodic, order, origin, side, ncell, first, cell_keys, cel
         oA, nA = 0, 1
         oB, nB = 0, 1
         if dim > 1:
-            oA, nA = _axis_range(k0, ncell[0], box3[0] > 0.0, np.int64(np.ceil(s_i / side[0])))
+            oA, nA = _axis_range(k0, ncell[0], box3[0] > 0.0, _reach_cells(s_i, side[0], ncell[0]))
         if dim > 2:
-            oB, nB = _axis_range(k1, ncell[1], box3[1] > 0.0, np.int64(np.ceil(s_i / side[1])))
-        reach_row = np.int64(np.ceil(s_i / side[row]))
+            oB, nB = _axis_range(k1, ncell[1], box3[1] > 0.0, _reach_cells(s_i, side[1], ncell[1]))
+        reach_row = _reach_cells(s_i, side[row], ncell[row])
         lo1, hi1, lo2, hi2 = _row_ranges(krow - reach_row, krow + reach_row,
                                          ncell[row], box3[row] > 0.0)
         for a in range(nA):
@@ -431,6 +455,11 @@ class NeighbourSearch:
     def build(self, x, h, box):
         """Lists of all particles: x (N, dim) m, h (N,) m, box (dim,) periodic lengths (m, 0 = open)."""
         n, dim = x.shape
+        bad = first_bad_particle(x, h)
+        if bad >= 0:
+            # the cell arithmetic needs finite positions and h > 0: stop with the particle named
+            raise ValueError(f"neighbour search: particle {bad} has x = {x[bad].tolist()} m, h = {h[bad]!r} m "
+                             f"(positions must be finite and h finite and > 0)")
         self._ensure(n)
         origin, side, ncell = _cell_grid(x, h, box)
         _cell_keys(x, box, origin, side, ncell, self.keys)

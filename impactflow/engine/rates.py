@@ -295,7 +295,7 @@ def gradient_correction(dim, kernel, x, m, rho, h, box, nbr_start, nbr_idx, out,
         for a in range(dim):
             for b in range(dim):
                 out[i, a, b] = 1.0 if a == b else 0.0
-        if abs(det) <= 1e-6:
+        if not abs(det) > 1e-6:  # singular (or NaN): the identity
             continue
         if dim == 1:
             out[i, 0, 0] = 1.0 / m00

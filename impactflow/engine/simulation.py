@@ -269,7 +269,7 @@ class Simulation:
         ph = self.ph
         phase = self.stats.phase_s
         t0 = time.perf_counter()
-        nbr_start, nbr_idx = self.neighbours.build(p.x, p.h, self.box)
+        nbr_start, nbr_idx = self._neighbour_lists(p)
         t1 = time.perf_counter()
         phase["neighbours"] += t1 - t0
         if self.summation:
@@ -322,6 +322,13 @@ class Simulation:
                         ph.courant, self.dt_min, self.dt_crit)
         phase["particle_kernels"] += time.perf_counter() - t2
         return int(nbr_start[-1])
+
+    def _neighbour_lists(self, p):
+        try:
+            return self.neighbours.build(p.x, p.h, self.box)
+        except ValueError as exc:
+            raise SimulationError(f"{exc}, at step {self.stats.steps}, t = {self.time:.6g} s; stopping instead "
+                                  f"of writing NaN") from None
 
     def _rate(self, name):
         return self.x_rate if name == "x" else self.rates[name]
@@ -451,7 +458,7 @@ class Simulation:
         rho in summation mode), which the step leaves at the mid-step state."""
         p = self.p
         if self.summation:
-            nbr_start, nbr_idx = self.neighbours.build(p.x, p.h, self.box)
+            nbr_start, nbr_idx = self._neighbour_lists(p)
             summation_density(self.dim, self.kernel, p.x, p.m, p.h, self.box, nbr_start, nbr_idx, p.rho,
                               self.neighbours.order)
         stepping.update_eos(p.mat, self.mt.eos_kind, self.mt.eos_params, self.mt.clamp_tension,
@@ -460,7 +467,7 @@ class Simulation:
     def set_summation_density(self):
         """Replace rho by the SPH summation density of the current positions."""
         p = self.p
-        nbr_start, nbr_idx = self.neighbours.build(p.x, p.h, self.box)
+        nbr_start, nbr_idx = self._neighbour_lists(p)
         summation_density(self.dim, self.kernel, p.x, p.m, p.h, self.box, nbr_start, nbr_idx, p.rho,
                               self.neighbours.order)
         self._have_rates = False

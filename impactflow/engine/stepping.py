@@ -44,6 +44,11 @@ def update_eos(mat, eos_kind, eos_params, clamp_tension, rho, e, alpha, D13, P, 
         cs[i] = c
 
 
+# the largest dt limit stored (s): the limits are float32, and a criterion that does not
+# bind (zero sound speed, C h / 1e-300) must stay finite there, as it is in float64
+DT_CAP = 1.0e38
+
+
 @njit(cache=True, inline="always")
 def limit_dt(dt_min, dt_crit, i, value, crit):
     """Lower particle i's dt limit to value (s) if it is smaller, recording the criterion."""
@@ -65,7 +70,7 @@ def hydro_timesteps(dim, h, cs, mu_max, dv, e, de, rho, drho, av_alpha, av_beta,
     """
     n = h.shape[0]
     for i in prange(n):
-        dt_min[i] = courant * h[i] / (cs[i] + 1.2 * (av_alpha * cs[i] + av_beta * mu_max[i]) + 1e-300)
+        dt_min[i] = min(courant * h[i] / (cs[i] + 1.2 * (av_alpha * cs[i] + av_beta * mu_max[i]) + 1e-300), DT_CAP)
         dt_crit[i] = CRIT_COURANT
         a2 = 0.0
         for d in range(dim):

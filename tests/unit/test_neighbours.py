@@ -68,3 +68,31 @@ def test_reused_search_buffers_give_fresh_results():
         assert start.size == n + 1 and idx.size == start[-1]
         for i in range(n):
             assert sorted(idx[start[i]:start[i + 1]].tolist()) == sorted(ref[i]), (n, spread, i)
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, 0.0, -1.0])
+def test_bad_smoothing_length_or_position_stops_with_the_particle_named(bad):
+    # a non-finite or non-positive h (or position) must not reach the cell arithmetic: a NaN h
+    # once looped for ever on a periodic row; now the search names the particle
+    x = np.linspace(0.05, 0.95, 10)[:, None]
+    h = np.full(10, 0.1)
+    h[3] = bad
+    with pytest.raises(ValueError, match="particle 3"):
+        build_neighbours(x, h, np.array([1.0]))
+    h[3] = 0.1
+    x[7, 0] = np.nan
+    with pytest.raises(ValueError, match="particle 7"):
+        build_neighbours(x, h, np.array([0.0]))
+
+
+def test_huge_smoothing_length_scans_each_cell_once():
+    # h far beyond the box: the reach is capped at the grid, every other particle is found once
+    rng = np.random.default_rng(9)
+    x = rng.random((50, 2))
+    h = np.full(50, 0.05)
+    h[0] = 1e200
+    for box in (np.zeros(2), np.array([1.0, 1.0])):
+        start, idx = build_neighbours(x, h, box)
+        ref = brute_force_neighbours(x, h, box)
+        for i in range(50):
+            assert sorted(idx[start[i]:start[i + 1]].tolist()) == sorted(ref[i])

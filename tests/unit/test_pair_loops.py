@@ -49,3 +49,16 @@ def test_min_timestep_is_the_minimum_and_its_criterion():
         dt_min[k] = 0.5
         dt, crit, part = stepping.min_timestep(dt_min, dt_crit)
         assert part == k and dt == np.float32(0.5) and crit == dt_crit[k]
+
+
+def test_simulation_with_a_nan_smoothing_length_stops_with_a_clear_message():
+    from impactflow.engine.particles import Particles
+    from impactflow.engine.simulation import Physics, Simulation, SimulationError
+    from impactflow.materials import ideal_gas
+    x = np.linspace(0.0, 1.0, 20)[:, None]
+    h = np.full(20, 0.08)
+    h[5] = np.nan
+    p = Particles.create(x, np.zeros((20, 1)), 0.05, 1.0, 1.0, h)
+    sim = Simulation(p, [ideal_gas(1.4, 1.0)], Physics(dim=1, box=(1.0,)))
+    with pytest.raises(SimulationError, match=r"particle 5 .*step 0"):
+        sim.step()
