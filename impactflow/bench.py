@@ -86,26 +86,33 @@ def run_bench(physics, n, neighbours, steps, echo=print):
     sim.step()
     pairs0 = sim.stats.pairs
     phase0 = dict(sim.stats.phase_s)
-    t0 = time.perf_counter()
+    step_walls = []
     for _ in range(steps):
+        t0 = time.perf_counter()
         sim.step()
-    wall = time.perf_counter() - t0
+        step_walls.append(time.perf_counter() - t0)
+    wall = float(np.sum(step_walls))
     phases = {k: (v - phase0[k]) / steps for k, v in sim.stats.phase_s.items()}
     pairs = sim.stats.pairs - pairs0  # one rate evaluation per step
-    per_step = wall / steps
+    # the median step: this VM's load comes in bursts, and one slow step should not set the figure
+    per_step = float(np.median(step_walls))
     k_mean = pairs / (steps * sim.p.n)
+    updates = sim.p.n / per_step
+    pairs_per_s = pairs / steps / per_step
     peak = (resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - rss0) * 1024.0 / sim.p.n
-    echo(f"# wall per step {per_step * 1e3:.2f} ms, mean neighbours {k_mean:.1f}, "
-         f"memory {sim.p.nbytes() / sim.p.n:.0f} B/particle in particle arrays, "
+    echo(f"# wall per step {per_step * 1e3:.2f} ms (median of {steps}; mean {1e3 * wall / steps:.2f} ms), "
+         f"mean neighbours {k_mean:.1f}, memory {sim.p.nbytes() / sim.p.n:.0f} B/particle in particle arrays, "
          f"peak RSS growth {peak:.0f} B/particle, threads {_threads()}")
-    echo("# per step: " + ", ".join(f"{k} {1e3 * v:.1f} ms ({100 * v / per_step:.0f} %)" for k, v in phases.items())
-         + f", other {1e3 * (per_step - sum(phases.values())):.1f} ms")
-    echo("#case " + json.dumps(dict(step_s=per_step, phases_s=phases, peak_B_per_particle=peak, compile_s=compile_s,
-                                    updates_per_s=sim.p.n * steps / wall, pairs_per_s=pairs / wall,
+    mean_step = wall / steps
+    echo("# per step (mean): " + ", ".join(f"{k} {1e3 * v:.1f} ms ({100 * v / mean_step:.0f} %)"
+                                         for k, v in phases.items())
+         + f", other {1e3 * (mean_step - sum(phases.values())):.1f} ms")
+    echo("#case " + json.dumps(dict(step_s=per_step, mean_step_s=mean_step, phases_s=phases, peak_B_per_particle=peak,
+                                    compile_s=compile_s, updates_per_s=updates, pairs_per_s=pairs_per_s,
                                     particles=sim.p.n, neighbours=k_mean, steps=steps, wall_s=wall)))
     return (f"bench physics={physics} particles={sim.p.n} neighbours={k_mean:.0f} steps={steps} "
-            f"wall_s={wall:.4g} updates_per_s={sim.p.n * steps / wall:.4g} "
-            f"pairs_per_s={pairs / wall:.4g} compile_s={compile_s:.3g}")
+            f"wall_s={wall:.4g} updates_per_s={updates:.4g} "
+            f"pairs_per_s={pairs_per_s:.4g} compile_s={compile_s:.3g}")
 
 
 def _threads():
@@ -119,7 +126,7 @@ SUITE_PHYSICS = ("hydro", "solid", "porous")
 PHASE_FIELDS = {"neighbours": "search_ms", "pair_loops": "pairloop_ms", "particle_kernels": "kernels_ms",
                 "integration": "integrate_ms"}
 SUITE_SIZES = (10_000, 100_000, 1_000_000)
-SUITE_STEPS = {10_000: 10, 100_000: 4, 1_000_000: 2}
+SUITE_STEPS = {10_000: 10, 100_000: 5, 1_000_000: 3}
 CEILING_SCRIPT = Path(__file__).resolve().parents[2] / "shared" / "bench" / "pair_ceiling.py"
 
 
@@ -150,13 +157,15 @@ def run_suite(neighbours=60, sizes=SUITE_SIZES, physics=SUITE_PHYSICS, echo=prin
     """Every physics x N at 2 and 1 threads, the scaling exponent, the ceiling; one line per case,
     ending with the ceiling line.
 
-    The machine's load drifts (a shared VM), so the ceiling is measured right before each
-    case (in its own process, like the case): each case's ceiling_fraction divides by the
-    force-loop figure measured next to it, and the last line gives the median of all the
-    ceiling measurements (their spread is printed as a comment).
+    The machine's load comes in bursts (a shared VM), so the ceiling is measured before
+    every case (in its own process, like the case) and each case's figures are its median
+    step; ceiling_fraction divides by the median of all the ceiling measurements, printed
+    last (their spread as a comment), and ceiling_force_pairs_per_s is the one measured
+    right before the case. The case lines come once every ceiling is in.
     """
-    lines = []
+    cases = []
     ceilings = []
+    exponents = []
     for ph in physics:
         times = []
         for n in sizes:
@@ -166,21 +175,27 @@ def run_suite(neighbours=60, sizes=SUITE_SIZES, physics=SUITE_PHYSICS, echo=prin
             c2 = run_case_subprocess(ph, n, neighbours, steps, 2)
             c1 = run_case_subprocess(ph, n, neighbours, steps, 1)
             times.append((c2["particles"], c2["step_s"]))
-            line = (f"bench physics={ph} particles={c2['particles']} neighbours={c2['neighbours']:.0f} steps={steps} "
-                    f"wall_s={c2['wall_s']:.4g} updates_per_s={c2['updates_per_s']:.4g} "
-                    f"pairs_per_s={c2['pairs_per_s']:.4g} compile_s={c2['compile_s']:.3g} "
-                    f"step_ms={1e3 * c2['step_s']:.4g} peak_B_per_particle={c2['peak_B_per_particle']:.0f} "
-                    f"speedup_1to2_threads={c1['step_s'] / c2['step_s']:.2f} "
-                    f"ceiling_fraction={c2['pairs_per_s'] / force:.3f} ceiling_force_pairs_per_s={force:.4g} "
-                    + " ".join(f"{PHASE_FIELDS[k]}={1e3 * v:.4g}" for k, v in c2.get("phases_s", {}).items()))
-            echo(line)
-            lines.append(line)
+            cases.append((ph, steps, c2, c1, force))
+            echo(f"# {ph} N={c2['particles']}: {1e3 * c2['step_s']:.4g} ms per step")
         if len(times) >= 2:
             nn, tt = np.array(times).T
             expo = float(np.polyfit(np.log(nn), np.log(tt), 1)[0])
-            echo(f"# {ph}: cost per step ~ N^{expo:.3f} from N = {int(nn[0])} to {int(nn[-1])}")
+            exponents.append(f"# {ph}: cost per step ~ N^{expo:.3f} from N = {int(nn[0])} to {int(nn[-1])}")
     pps_all, force_all = (np.array(c) for c in zip(*ceilings))
     pps, force = float(np.median(pps_all)), float(np.median(force_all))
+    lines = []
+    for ph, steps, c2, c1, force_next in cases:
+        line = (f"bench physics={ph} particles={c2['particles']} neighbours={c2['neighbours']:.0f} steps={steps} "
+                f"wall_s={c2['wall_s']:.4g} updates_per_s={c2['updates_per_s']:.4g} "
+                f"pairs_per_s={c2['pairs_per_s']:.4g} compile_s={c2['compile_s']:.3g} "
+                f"step_ms={1e3 * c2['step_s']:.4g} peak_B_per_particle={c2['peak_B_per_particle']:.0f} "
+                f"speedup_1to2_threads={c1['step_s'] / c2['step_s']:.2f} "
+                f"ceiling_fraction={c2['pairs_per_s'] / force:.3f} ceiling_force_pairs_per_s={force_next:.4g} "
+                + " ".join(f"{PHASE_FIELDS[k]}={1e3 * v:.4g}" for k, v in c2.get("phases_s", {}).items()))
+        echo(line)
+        lines.append(line)
+    for e in exponents:
+        echo(e)
     echo(f"# ceiling (shared/bench/pair_ceiling.py --quick), {len(ceilings)} measurements, one before each case: "
          f"force_pairs_per_s {force_all.min():.3e} .. {force_all.max():.3e}, "
          f"pairs_per_s {pps_all.min():.3e} .. {pps_all.max():.3e}")

@@ -83,5 +83,6 @@ def test_bench_suite_lines_and_ceiling_line(monkeypatch):
         assert float(fields["updates_per_s"]) > 0 and float(fields["speedup_1to2_threads"]) > 0
         # the phases are the step's profile: each positive, together about the step
         phases = [float(fields[k]) for k in ("search_ms", "pairloop_ms", "kernels_ms", "integrate_ms")]
-        assert min(phases) > 0 and 0.5 * float(fields["step_ms"]) < sum(phases) <= 1.01 * float(fields["step_ms"])
+        # (the phases are means over the steps, step_ms is the median step)
+        assert min(phases) > 0 and 0.5 * float(fields["step_ms"]) < sum(phases) < 2.0 * float(fields["step_ms"])
     assert any("cost per step ~ N^" in l for l in out)
