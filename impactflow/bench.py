@@ -126,7 +126,7 @@ SUITE_PHYSICS = ("hydro", "solid", "porous")
 PHASE_FIELDS = {"neighbours": "search_ms", "pair_loops": "pairloop_ms", "particle_kernels": "kernels_ms",
                 "integration": "integrate_ms"}
 SUITE_SIZES = (10_000, 100_000, 1_000_000)
-SUITE_STEPS = {10_000: 10, 100_000: 5, 1_000_000: 3}
+SUITE_STEPS = {10_000: 10, 100_000: 7, 1_000_000: 3}
 CEILING_SCRIPT = Path(__file__).resolve().parents[2] / "shared" / "bench" / "pair_ceiling.py"
 
 
