@@ -256,15 +256,18 @@ def _atomic_write(path, text):
     os.replace(tmp, path)
 
 
+def _status_record(job_dir):
+    """The job folder's status.json as a dict ({} when missing or unreadable)."""
+    try:
+        return json.loads((Path(job_dir) / "status.json").read_text())
+    except (OSError, json.JSONDecodeError):
+        return {}
+
+
 def read_status(job_dir):
     """(state, reason) of a job folder: ok only when summary.nc opens and is complete."""
     job_dir = Path(job_dir)
-    st = {}
-    if (job_dir / "status.json").is_file():
-        try:
-            st = json.loads((job_dir / "status.json").read_text())
-        except (OSError, json.JSONDecodeError):
-            st = {}
+    st = _status_record(job_dir)
     summary = job_dir / "summary.nc"
     if summary.is_file():
         try:
@@ -283,12 +286,7 @@ def read_status(job_dir):
 
 def write_status(job_dir, state, reason="", **extra):
     job_dir = Path(job_dir)
-    old = {}
-    if (job_dir / "status.json").is_file():
-        try:
-            old = json.loads((job_dir / "status.json").read_text())
-        except (OSError, json.JSONDecodeError):
-            old = {}
+    old = _status_record(job_dir)
     old.update(state=state, reason=reason, time=time.time(), **extra)
     _atomic_write(job_dir / "status.json", json.dumps(old, indent=1))
 
@@ -309,12 +307,10 @@ def run_job(job):
     threads = int(job.get("threads") or numba.config.NUMBA_NUM_THREADS)
     numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
     d = Path(job["dir"])
-    tries = 1
-    if (d / "status.json").is_file():
-        try:
-            tries = int(json.loads((d / "status.json").read_text()).get("tries", 0)) + 1
-        except (OSError, json.JSONDecodeError, ValueError):
-            pass
+    try:
+        tries = int(_status_record(d).get("tries", 0)) + 1
+    except (TypeError, ValueError):
+        tries = 1
     write_status(d, "running", tries=tries, host=os.uname().nodename, pid=os.getpid())
     try:
         run_scene(job["scene"], d, restart=(d / "restart.npz").is_file())

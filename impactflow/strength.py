@@ -61,21 +61,12 @@ def deviatoric_stress_rate(S, epsdot, R, mu, dS):
     R : (d, d) float64, 1/s -- rotation-rate tensor (read).
     mu : float, Pa -- shear modulus.
     dS : (d, d) float64, Pa/s -- written; must not alias S, epsdot or R.
+
+    Evaluated by `deviatoric_stress_rate_from_gradient` with L = epsdot + R
+    (the engine's form, which stores the velocity gradient only), so the
+    hand-computed tests of this form test the engine's arithmetic.
     """
-    d = S.shape[0]
-    tr = 0.0
-    for c in range(d):
-        tr += epsdot[c, c]
-    third_tr = tr / 3.0
-    for a in range(d):
-        for b in range(d):
-            rot = 0.0
-            for c in range(d):
-                rot += S[a, c] * R[b, c] + S[c, b] * R[a, c]
-            dev = epsdot[a, b]
-            if a == b:
-                dev -= third_tr
-            dS[a, b] = 2.0 * mu * dev + rot
+    deviatoric_stress_rate_from_gradient(S, epsdot + R, mu, dS)
 
 
 @njit(cache=True)

@@ -261,6 +261,28 @@ def _r2_periodic(x0, x1, x2, xs, q, box3):
     return r2 + dd * dd
 
 
+@njit(cache=True, inline="always")
+def _candidate(periodic, x0, x1, x2, xs, hs, q, p, h_i, s_i2, box3):
+    """Sorted particle q against particle p at (x0, x1, x2) with h_i: (kept, one-sided).
+
+    Kept when q != p, r < SUPPORT h_i (p's own reach, s_i2 = its square) and
+    r < SUPPORT h_ij; one-sided when q would not find p from its own side
+    (r >= SUPPORT h_q). Branch-free, so that both scan passes vectorise and
+    agree exactly on what they keep.
+    """
+    if periodic:
+        r2 = _r2_periodic(x0, x1, x2, xs, q, box3)
+    else:
+        d0 = x0 - xs[q, 0]
+        d1 = x1 - xs[q, 1]
+        d2 = x2 - xs[q, 2]
+        r2 = d0 * d0 + d1 * d1 + d2 * d2
+    h_j = hs[q]
+    reach = HALF_SUPPORT * (h_i + h_j)
+    ok = (r2 < s_i2) & (r2 < reach * reach) & (q != p)
+    return ok, r2 >= SUPPORT2 * h_j * h_j
+
+
 @njit(cache=True, parallel=True)
 def _scan(dim, box3, periodic, order, origin, side, ncell, first, cell_keys, cell_start, xs, hs,
           start, idx, nrev, fill):
@@ -324,32 +346,15 @@ def _scan(dim, box3, periodic, order, origin, side, ncell, first, cell_keys, cel
                     if not fill:
                         # count pass: branch-free, so the loop vectorises
                         for q in range(q0, q1):
-                            if periodic:
-                                r2 = _r2_periodic(x0, x1, x2, xs, q, box3)
-                            else:
-                                d0 = x0 - xs[q, 0]
-                                d1 = x1 - xs[q, 1]
-                                d2 = x2 - xs[q, 2]
-                                r2 = d0 * d0 + d1 * d1 + d2 * d2
-                            h_j = hs[q]
-                            reach = HALF_SUPPORT * (h_i + h_j)
-                            ok = (r2 < s_i2) & (r2 < reach * reach) & (q != p)
+                            ok, one_sided = _candidate(periodic, x0, x1, x2, xs, hs, q, p, h_i, s_i2, box3)
                             cnt += ok
-                            rev += ok & (r2 >= SUPPORT2 * h_j * h_j)
+                            rev += ok & one_sided
                         continue
                     # fill pass: branch-free too, each candidate written at the list's end
                     # and kept when it qualifies; the list's own slots are exactly its
                     # count, so the one slot past the end is the thread's spare slot
                     for q in range(q0, q1):
-                        if periodic:
-                            r2 = _r2_periodic(x0, x1, x2, xs, q, box3)
-                        else:
-                            d0 = x0 - xs[q, 0]
-                            d1 = x1 - xs[q, 1]
-                            d2 = x2 - xs[q, 2]
-                            r2 = d0 * d0 + d1 * d1 + d2 * d2
-                        reach = HALF_SUPPORT * (h_i + hs[q])
-                        ok = (r2 < s_i2) & (r2 < reach * reach) & (q != p)
+                        ok, _ = _candidate(periodic, x0, x1, x2, xs, hs, q, p, h_i, s_i2, box3)
                         pos = base + cnt
                         if pos >= limit:
                             pos = spare
@@ -358,6 +363,12 @@ def _scan(dim, box3, periodic, order, origin, side, ncell, first, cell_keys, cel
         if not fill:
             start[i + 1] = cnt
             nrev[i] = rev
+
+
+@njit(cache=True, inline="always")
+def _misses(x, h, box, dim, j, i):
+    """Particle j's own scan (reach SUPPORT h_j) does not reach particle i."""
+    return pair_r2(x, i, j, box, dim) >= SUPPORT2 * h[j] * h[j]
 
 
 @njit(cache=True)
@@ -375,8 +386,7 @@ def _add_one_sided_pairs(x, h, box, start, idx, nrev, extra, own):
             continue
         for q in range(start[i], start[i + 1]):
             j = idx[q]
-            sj = SUPPORT * h[j]
-            if pair_r2(x, i, j, box, dim) >= sj * sj:
+            if _misses(x, h, box, dim, j, i):
                 extra[j] += 1
     # new start of i = old start + extras of all particles before i; move lists backwards
     # (destinations never lie below their sources) and keep each own count
@@ -405,8 +415,7 @@ def _add_one_sided_pairs(x, h, box, start, idx, nrev, extra, own):
             continue
         for q in range(start[i], start[i] + own[i]):
             j = idx[q]
-            sj = SUPPORT * h[j]
-            if pair_r2(x, i, j, box, dim) >= sj * sj:
+            if _misses(x, h, box, dim, j, i):
                 idx[extra[j]] = i
                 extra[j] += 1
     return total
