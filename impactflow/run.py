@@ -5,6 +5,9 @@ Writes into DIR:
 - ``summary.nc``: the diagnostics on a ``time`` dimension (and M(>v) on
   ``ejecta_velocity``), rewritten atomically at every output, so a killed
   run keeps everything up to its last output;
+- ``ejecta.nc``: every crossing of the ejecta detection surface (particle,
+  time, mass, position, velocity, speed, material, is_ejecta), the particles
+  that beta and the ejecta mass are made of;
 - ``restart.npz``: the complete state at the last output (particles, flaws,
   the last rates and dt table, the integrator's counters, the diagnostics so
   far); ``--restart`` continues from it and reproduces the uninterrupted run
@@ -38,15 +41,25 @@ from .io.particles import clean_attrs, particles_dataset, write_netcdf
 from .scene_setup import PROJECTILE, TARGET, build
 
 SUMMARY_VARIABLES = {
-    "beta": ("1", "momentum transfer efficiency 1 + p_ej,z / p_proj,n (surface normal)"),
-    "beta_along_impact": ("1", "momentum transfer efficiency along the incoming direction"),
-    "ejecta_mass": ("kg", "mass with v_z >= escape velocity (2-D: kg per m of depth)"),
-    "ejecta_mass_cumulative": ("kg", "cumulative ejecta mass M(>v): mass with v_z >= ejecta_velocity"),
+    "beta": ("1", "momentum transfer efficiency 1 + p_ej,z / p_proj,n from the ejecta that crossed the "
+                  "detection surface (surface normal)"),
+    "beta_along_impact": ("1", "momentum transfer efficiency along the incoming direction (crossed ejecta)"),
+    "beta_ejecta_direction": ("1", "DART definition (Cheng et al. 2023): M dv = m U + m (beta - 1)(E.U) E, "
+                                   "E the net crossed-ejecta momentum direction"),
+    "beta_instantaneous": ("1", "NOT a momentum transfer: 1 + sum m v_z / p_proj,n over every particle with "
+                                "v_z >= escape velocity now (counts rebound below the surface)"),
+    "ejecta_mass": ("kg", "mass that crossed the ejecta detection surface with speed >= escape velocity "
+                          "(2-D: kg per m of depth)"),
+    "ejecta_mass_cumulative": ("kg", "cumulative ejecta mass M(>v): crossed mass with crossing speed >= "
+                                     "ejecta_velocity"),
     "crater_depth": ("m", "crater depth below the original surface"),
     "crater_radius": ("m", "crater radius at the original surface level"),
+    "absorbed_momentum_z": ("kg m s-1", "z momentum taken out by the absorbing boundary layer"),
+    "absorbed_energy": ("J", "kinetic energy taken out by the absorbing boundary layer"),
     "mass_error": ("1", "relative error of the total mass"),
-    "momentum_error": ("1", "relative error of the total momentum (vector norm over |p_0|)"),
-    "energy_error": ("1", "relative error of the total (kinetic + internal) energy"),
+    "momentum_error": ("1", "relative error of the total momentum, absorbed momentum included (vector norm "
+                            "over |p_0|)"),
+    "energy_error": ("1", "relative error of the total (kinetic + internal) energy, absorbed energy included"),
 }
 
 
@@ -69,40 +82,54 @@ def _threads():
 
 
 class Recorder:
-    """Diagnostics time series of one run."""
+    """Diagnostics time series of one run, and the ejecta detector (updated every step)."""
 
-    def __init__(self, setup, v_esc, totals0):
+    def __init__(self, setup, v_esc, totals0, n):
         self.setup = setup
         self.v_esc = v_esc
         self.totals0 = totals0
+        self.detector = dg.EjectaDetector(n, setup.particles.dim, setup.ejecta_height, setup.ejecta_shape,
+                                          setup.ejecta_centre, setup.ejecta_radius)
         self.rows = {k: [] for k in SUMMARY_VARIABLES if k != "ejecta_mass_cumulative"}
         self.cumulative = []
         self.time = []
 
+    def on_step(self, sim):
+        self.detector.update(sim.p.x, sim.p.v, sim.p.m, sim.time)
+
     def record(self, sim):
-        p, st = sim.p, self.setup
-        beta, beta_u = dg.momentum_transfer(p.m, p.v, self.v_esc, st.projectile_mass * np.linalg.norm(st.impact_velocity),
-                                            st.direction)
-        depth, radius = dg.crater(p.x, p.v, p.mat == TARGET, self.v_esc, st.spacing, st.impact_point)
-        mass_e, mom_e, en_e = dg.conservation_errors(self.totals0, sim.totals())
-        vals = dict(beta=beta, beta_along_impact=beta_u, ejecta_mass=dg.ejecta_mass(p.m, p.v, self.v_esc),
-                    crater_depth=depth, crater_radius=radius, mass_error=mass_e, momentum_error=mom_e,
-                    energy_error=en_e)
+        p, st, det = sim.p, self.setup, self.detector
+        det.update(p.x, p.v, p.m, sim.time)
+        beta, beta_u, beta_e = dg.crossing_momentum_transfer(det.momentum(self.v_esc), st.projectile_mass,
+                                                             st.impact_velocity)
+        beta_i, _ = dg.momentum_transfer(p.m, p.v, self.v_esc, st.projectile_mass * np.linalg.norm(st.impact_velocity),
+                                         st.direction)
+        ej = det.ejecta(self.v_esc)
+        depth, radius = dg.crater(p.x, p.v, p.mat == TARGET, self.v_esc, st.spacing, st.impact_point, det.gone)
+        mass_e, mom_e, en_e = dg.conservation_errors(self.totals0, sim.totals_with_absorbed())
+        vals = dict(beta=beta, beta_along_impact=beta_u, beta_ejecta_direction=beta_e, beta_instantaneous=beta_i,
+                    ejecta_mass=float(np.sum(det.mass[ej])), crater_depth=depth, crater_radius=radius,
+                    absorbed_momentum_z=float(sim.absorbed_momentum[-1]), absorbed_energy=sim.absorbed_energy,
+                    mass_error=mass_e, momentum_error=mom_e, energy_error=en_e)
         for k, v in vals.items():
             self.rows[k].append(float(v))
-        self.cumulative.append(dg.cumulative_ejecta_mass(p.m, p.v))
+        speed = np.sqrt(np.sum(det.velocity[ej] ** 2, axis=1))
+        self.cumulative.append(dg.crossing_cumulative_mass(det.mass[ej], speed))
         self.time.append(float(sim.time))
         return vals
 
     def state(self):
-        return dict(time=np.array(self.time), cumulative=np.array(self.cumulative).reshape(len(self.time), -1),
-                    **{k: np.array(v) for k, v in self.rows.items()})
+        out = dict(time=np.array(self.time), cumulative=np.array(self.cumulative).reshape(len(self.time), -1),
+                   **{k: np.array(v) for k, v in self.rows.items()})
+        out.update({f"ej_{k}": a for k, a in self.detector.state_arrays().items()})
+        return out
 
     def restore(self, arrays):
         self.time = list(arrays["time"])
         self.cumulative = list(arrays["cumulative"])
         for k in self.rows:
             self.rows[k] = list(arrays[k])
+        self.detector.restore({k[3:]: a for k, a in arrays.items() if k.startswith("ej_")})
 
     def dataset(self, attrs):
         grid = dg.EJECTA_VELOCITY_GRID
@@ -115,9 +142,32 @@ class Recorder:
                 dv[k] = ("time", np.array(self.rows[k]), {"units": units, "long_name": long_name})
         ds = xr.Dataset(dv, coords={
             "time": ("time", np.array(self.time), {"units": "s", "long_name": "simulated time"}),
-            "ejecta_velocity": ("ejecta_velocity", grid, {"units": "m s-1", "long_name": "ejecta velocity threshold v_z"}),
+            "ejecta_velocity": ("ejecta_velocity", grid, {"units": "m s-1",
+                                                          "long_name": "ejecta speed threshold at crossing"}),
         })
         ds.attrs.update(clean_attrs(attrs))
+        return ds
+
+    def crossings_dataset(self, material, v_esc):
+        """Every crossing of the ejecta detection surface: which particle, when, its mass, position, velocity."""
+        det = self.detector
+        dim = det.velocity.shape[1]
+        axes = {1: ["z"], 2: ["x", "z"], 3: ["x", "y", "z"]}[dim]
+        speed = np.sqrt(np.sum(det.velocity ** 2, axis=1))
+        dv = {"particle": ("crossing", det.index, {"long_name": "particle index"}),
+              "time": ("crossing", det.time, {"units": "s", "long_name": "time of crossing"}),
+              "mass": ("crossing", det.mass, {"units": "kg", "long_name": "particle mass"}),
+              "material": ("crossing", material[det.index] if det.index.size else det.index,
+                           {"long_name": "material index (0 target, 1 projectile)"}),
+              "speed": ("crossing", speed, {"units": "m s-1", "long_name": "speed at crossing"}),
+              "is_ejecta": ("crossing", (speed >= v_esc).astype(np.int8),
+                            {"long_name": "1: speed at crossing >= escape velocity"})}
+        for k, a in enumerate(axes):
+            dv[a] = ("crossing", det.position[:, k], {"units": "m", "long_name": f"{a} at crossing"})
+            dv[f"v_{a}"] = ("crossing", det.velocity[:, k], {"units": "m s-1", "long_name": f"v_{a} at crossing"})
+        ds = xr.Dataset(dv)
+        ds.attrs.update(detection_surface=det.shape, ejecta_height=det.height, ejecta_height_units="m",
+                        escape_velocity=v_esc, escape_velocity_units="m s-1")
         return ds
 
 
@@ -141,7 +191,8 @@ def _save_restart(path, sim, rec, k_out, wall_s, scene):
     meta = dict(time=sim.time, dt=sim.dt, steps=sim.stats.steps, pairs=sim.stats.pairs,
                 limiting=sim.stats.limiting, k_out=k_out, wall_s=wall_s, e_floor=sim.e_floor,
                 totals0=[rec.totals0[0], list(map(float, rec.totals0[1])), rec.totals0[2]],
-                scene=scene, have_rates=sim._have_rates)
+                scene=scene, have_rates=sim._have_rates,
+                absorbed_momentum=list(map(float, sim.absorbed_momentum)), absorbed_energy=sim.absorbed_energy)
     arrays["meta"] = np.array(json.dumps(meta))
     tmp = path.with_name(path.name + ".tmp.npz")
     np.savez(tmp, **arrays)
@@ -189,7 +240,7 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
         if echo is not None:
             echo(line, live)
 
-    sim = Simulation(p, setup.materials, setup.physics)
+    sim = Simulation(p, setup.materials, setup.physics, damping=setup.damping, h_cap=setup.h_cap)
     run = scene["run"]
     v_esc, every, t_end = run["escape_velocity"], run["output_every"], run["end_time"]
     n_out = int(math.floor(t_end / every * (1 + 1e-12)))
@@ -205,10 +256,12 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
             sim.dt_min[...] = saved["dt_min"]
             sim.dt_crit[...] = saved["dt_crit"]
         sim._have_rates = meta["have_rates"]
+        sim.absorbed_momentum[...] = meta.get("absorbed_momentum", 0.0)
+        sim.absorbed_energy = float(meta.get("absorbed_energy", 0.0))
         sim.time, sim.dt = meta["time"], meta["dt"]
         sim.stats = RunStats(steps=meta["steps"], pairs=meta["pairs"], limiting=dict(meta["limiting"]))
         t0 = meta["totals0"]
-        rec = Recorder(setup, v_esc, (t0[0], np.array(t0[1]), t0[2]))
+        rec = Recorder(setup, v_esc, (t0[0], np.array(t0[1]), t0[2]), p.n)
         rec.restore({k[4:]: saved[k] for k in saved if k.startswith("rec_")})
         k_start, wall_before = meta["k_out"], meta["wall_s"]
         say(f"# restart from t = {sim.time:.6g} s (output {k_start} of {len(out_times)}, step {sim.stats.steps})")
@@ -220,7 +273,9 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
             f"spacing {setup.spacing:.4g} m (projectile {setup.projectile_spacing:.4g} m), "
             f"projectile mass {setup.projectile_mass:.4g} kg, radius {setup.projectile_radius:.4g} m")
         say("# scene " + json.dumps(scene, sort_keys=True))
-        rec = Recorder(setup, v_esc, sim.totals())
+        for w in setup.warnings:
+            say(f"# WARNING: {w}")
+        rec = Recorder(setup, v_esc, sim.totals(), p.n)
         rec.record(sim)
         k_start, wall_before = 0, 0.0
     t_wall0 = time.perf_counter()
@@ -229,6 +284,7 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
     first_step = {}
 
     def on_step(s, r):
+        rec.on_step(s)
         now = time.perf_counter()
         if "s" not in first_step:
             # the first step of this process includes loading (or compiling) the kernels
@@ -246,6 +302,13 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
                       projectile_mass=setup.projectile_mass, projectile_mass_units="kg",
                       impact_speed=float(np.linalg.norm(setup.impact_velocity)), impact_speed_units="m s-1",
                       escape_velocity=v_esc, escape_velocity_units="m s-1", spacing=setup.spacing,
+                      ejecta_height=setup.ejecta_height, ejecta_height_units="m",
+                      detection_surface=setup.ejecta_shape, target_boundary=setup.boundary,
+                      target_particles=int(np.sum(p.mat == TARGET)),
+                      projectile_particles=int(np.sum(p.mat == PROJECTILE)),
+                      projectile_cppr=setup.projectile_cppr, projectile_radius=setup.projectile_radius,
+                      projectile_radius_units="m", coarse_spacing=setup.coarse_spacing,
+                      coarse_spacing_units="m",
                       spacing_units="m", dimension=setup.physics.dim)
     provenance = dict(version=__version__, git_revision=attrs_base["git_revision"], scene=scene,
                       seed=run["seed"], threads=attrs_base["threads"])
@@ -257,6 +320,7 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
                      first_step_s=first_step.get("s", float("nan")), first_step_s_units="s",
                      outputs_done=k, complete=int(k == len(out_times)))
         write_netcdf(rec.dataset(attrs), outdir / "summary.nc")
+        write_netcdf(rec.crossings_dataset(p.mat, v_esc), outdir / "ejecta.nc")
         _save_restart(restart_file, sim, rec, k, wall, scene)
         se = run["snapshot_every"]
         if se and k % se == 0:
@@ -281,7 +345,7 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
             say(f"output {k + 1}/{len(out_times)} t = {sim.time:.4e} s step {sim.stats.steps} "
                 f"beta = {vals['beta']:.4f} ejecta = {vals['ejecta_mass']:.4g} kg "
                 f"crater depth = {vals['crater_depth']:.3g} m energy error = {vals['energy_error']:.2e} "
-                f"wall {wall:.1f} s")
+                f"wall {wall:.1f} s beta_instantaneous = {vals['beta_instantaneous']:.4f}")
     finally:
         log.close()
     return rec.dataset(dict(attrs_base, wall_time_s=wall_before + time.perf_counter() - t_wall0,

@@ -62,6 +62,13 @@ SCHEMA = {
         "distention_law": Key(str, "alpha_rho", "-", "alpha evolution: reference eq 3.6 or 3.7",
                               ("alpha_rho", "alpha_P")),
         "strength": Key(bool, True, "-", "false: the target is strengthless (no shear strength, no fracture)"),
+        "boundary": Key(str, None, "-", "outer boundary (all but the free top surface): 'absorbing' (a damping "
+                        "layer lets outgoing waves leave; default for half-sphere and box) or 'free' (default "
+                        "for a sphere)", ("absorbing", "free")),
+        "absorbing_layers": Key(float, 8.0, "-", "absorbing layer thickness in particle spacings at the boundary",
+                                check="positive"),
+        "absorbing_strength": Key(float, 3.0, "-", "absorbing layer drag sigma_max = strength c_l / thickness",
+                                  check="positive"),
     },
     "projectile": {
         "material": Key(str, "aluminium", "-", "projectile material"),
@@ -82,6 +89,19 @@ SCHEMA = {
         "projectile_spacing": Key(float, 0.0, "m", "projectile spacing (0: the target's)", check="nonnegative"),
         "lattice": Key(str, "cubic", "-", "particle lattice", ("cubic", "hcp")),
         "hdx": Key(float, 1.3, "-", "smoothing length / spacing", check="positive"),
+        "projectile_cppr": Key(float, 0.0, "-", "particles per projectile radius; the target's spacing near the "
+                               "impact point follows it (0: spacing / target_particles set both, uniform)",
+                               check="nonnegative"),
+        "fine_radius": Key(float, 4.0, "-", "radius of the fine zone around the impact point, in projectile "
+                           "radii (with projectile_cppr)", check="positive"),
+        "grading_ratio": Key(float, 1.08, "-", "spacing ratio between neighbouring shells outside the fine zone "
+                             "(> 1; with projectile_cppr)"),
+        "coarse_spacing": Key(float, 0.0, "m", "largest spacing of the graded zone (0: grow until the boundary)",
+                              check="nonnegative"),
+        "max_particles": Key(int, 2000000, "-", "refuse scenes that would need more particles than this",
+                             check="positive"),
+        "single_particle_projectile": Key(bool, False, "-", "allow a projectile smaller than its spacing "
+                                          "(one particle; not a resolved impact, warned)"),
     },
     "run": {
         "dimension": Key(int, 3, "-", "3 (the reference) or 2 (plane-strain cross-section)", (2, 3)),
@@ -89,7 +109,10 @@ SCHEMA = {
         "output_every": Key(float, 0.001, "s", "diagnostics (and restart point) cadence", check="positive"),
         "snapshot_every": Key(int, 0, "-", "particle snapshot every N outputs (0: none)", check="nonnegative"),
         "snapshot_stride": Key(int, 1, "-", "keep every k-th particle in snapshots", check="positive"),
-        "escape_velocity": Key(float, 1.0, "m/s", "ejecta criterion: v_z >= escape_velocity", check="positive"),
+        "escape_velocity": Key(float, 1.0, "m/s", "ejecta criterion: speed at crossing the ejecta surface >= "
+                               "escape_velocity", check="positive"),
+        "ejecta_height": Key(float, None, "m", "height of the ejecta detection surface above the pre-impact "
+                             "surface (default: two projectile radii)", check="positive"),
         "seed": Key(int, 1, "-", "RNG seed (flaws)"),
         "max_wall_s": Key(float, 0.0, "s", "stop with an error after this wall time (0: no limit)",
                           check="nonnegative"),
@@ -259,6 +282,30 @@ def load_scene(source, overrides=(), where=None, base_dir=None):
     return scene
 
 
+def target_volume(t, dim):
+    """Target volume (m^3; 2-D: m^2 per metre of depth)."""
+    R = t["radius"]
+    if t["shape"] == "half-sphere":
+        return (2.0 / 3.0) * math.pi * R ** 3 if dim == 3 else 0.5 * math.pi * R ** 2
+    if t["shape"] == "sphere":
+        return (4.0 / 3.0) * math.pi * R ** 3 if dim == 3 else math.pi * R ** 2
+    return float(math.prod(t["size"]))
+
+
+def target_extent(t, dim):
+    """The target's depth below its top surface (m): the largest sensible ejecta height."""
+    if t["shape"] == "box":
+        return float(t["size"][-1])
+    return float(t["radius"]) * (2.0 if t["shape"] == "sphere" else 1.0)
+
+
+def _projectile_radius(pr, mats):
+    if pr["radius"] is not None:
+        return pr["radius"]
+    rho_p = pr["density"] or mats.get(pr["material"]).rho0
+    return (3.0 * pr["mass"] / (4.0 * math.pi * rho_p)) ** (1 / 3)
+
+
 def _validate_semantics(where, s, base_dir):
     from . import materials as mats
     t, pr, res, run = s["target"], s["projectile"], s["resolution"], s["run"]
@@ -292,6 +339,53 @@ def _validate_semantics(where, s, base_dir):
         if pr["start_height"] <= r_p:
             raise SceneError(f"{where}: projectile.start_height = {pr['start_height']} m: the projectile "
                              f"(radius {r_p:.4g} m) would start inside the target; it must exceed the radius")
+    if t["boundary"] == "absorbing" and t["shape"] == "sphere":
+        raise SceneError(f"{where}: target.boundary = 'absorbing' needs a half-sphere or box target (a sphere's "
+                         f"whole surface is free and holds the impact point); use 'free'")
+    if res["grading_ratio"] <= 1.0:
+        raise SceneError(f"{where}: resolution.grading_ratio = {res['grading_ratio']:g} must be > 1 (the spacing "
+                         f"ratio between neighbouring shells of the graded zone)")
+    size = target_extent(t, dim)
+    r_p_eff = _projectile_radius(pr, mats)
+    if run["ejecta_height"] is not None and run["ejecta_height"] > size:
+        raise SceneError(f"{where}: run.ejecta_height = {run['ejecta_height']:g} m is above the target's size "
+                         f"({size:g} m); it must be in (0, {size:g}] m above the surface")
+    if res["projectile_cppr"] > 0:
+        dxf = r_p_eff / res["projectile_cppr"]
+        if t["shape"] == "half-sphere":
+            r_core = res["fine_radius"] * r_p_eff
+            if r_core >= t["radius"]:
+                raise SceneError(f"{where}: resolution.fine_radius = {res['fine_radius']:g} projectile radii "
+                                 f"({r_core:.4g} m) is beyond the target (radius {t['radius']:g} m); it must be "
+                                 f"below {t['radius'] / r_p_eff:.4g}")
+            off = math.hypot(*pr["impact_point"]) if pr["impact_point"] else 0.0
+            if off + r_p_eff > r_core:
+                raise SceneError(f"{where}: projectile.impact_point = {pr['impact_point']} m: the projectile must "
+                                 f"land inside the fine zone (resolution.fine_radius = {res['fine_radius']:g} "
+                                 f"projectile radii = {r_core:.4g} m around the target's centre)")
+            from .grading import count_estimate
+            n_est = count_estimate(dim, t["radius"], dxf, r_core, res["grading_ratio"],
+                                   res["coarse_spacing"] or math.inf)
+        else:
+            n_est = target_volume(t, dim) / dxf ** dim
+        n_est += res["projectile_cppr"] ** dim * (4.19 if dim == 3 else 3.14)
+        if n_est > res["max_particles"]:
+            raise SceneError(f"{where}: resolution.projectile_cppr = {res['projectile_cppr']:g} would need about "
+                             f"{n_est:.3g} particles, more than resolution.max_particles = "
+                             f"{res['max_particles']}; lower projectile_cppr or fine_radius, or raise "
+                             f"grading_ratio or max_particles")
+    else:
+        dx = res["spacing"] if res["spacing"] > 0 else (target_volume(t, dim) / res["target_particles"]) ** (1 / dim)
+        if target_volume(t, dim) / dx ** dim > res["max_particles"]:
+            raise SceneError(f"{where}: resolution.spacing = {dx:.4g} m would need about "
+                             f"{target_volume(t, dim) / dx ** dim:.3g} target particles, more than "
+                             f"resolution.max_particles = {res['max_particles']}")
+        dxp = res["projectile_spacing"] if res["projectile_spacing"] > 0 else dx
+        if 0.5 * dxp * math.sqrt(dim) > r_p_eff and not res["single_particle_projectile"]:
+            raise SceneError(f"{where}: the projectile (radius {r_p_eff:.4g} m) is smaller than its spacing "
+                             f"({dxp:.4g} m): it would be a single particle. Set resolution.projectile_cppr "
+                             f"(particles per projectile radius) to resolve it, or "
+                             f"resolution.single_particle_projectile = true to accept one particle")
     if run["output_every"] > run["end_time"]:
         raise SceneError(f"{where}: run.end_time = {run['end_time']} s is shorter than the first output "
                          f"(run.output_every = {run['output_every']} s)")

@@ -26,7 +26,10 @@ import math
 import numpy as np
 
 from . import materials as mats
+from .engine.boundary import damping_profile
 from .engine.particles import Particles
+from .grading import graded_half_ball
+from .scene import target_volume
 from .engine.simulation import Physics
 from .porosity import CrushCurve
 
@@ -151,15 +154,6 @@ def _lattice(kind, dim, dx, lo, hi):
     return np.concatenate(pts)
 
 
-def target_volume(t, dim):
-    R = t["radius"]
-    if t["shape"] == "half-sphere":
-        return (2.0 / 3.0) * math.pi * R ** 3 if dim == 3 else 0.5 * math.pi * R ** 2
-    if t["shape"] == "sphere":
-        return (4.0 / 3.0) * math.pi * R ** 3 if dim == 3 else math.pi * R ** 2
-    return float(np.prod(t["size"]))
-
-
 def target_positions(t, dim, dx, kind):
     R = t["radius"]
     if t["shape"] == "box":
@@ -184,13 +178,51 @@ class SceneSetup:
     materials: list
     physics: Physics
     reasons: list
-    spacing: float
-    projectile_spacing: float
+    spacing: float                  # m, the target's (fine) spacing at the impact point
+    projectile_spacing: float       # m
     projectile_mass: float          # kg (2-D: kg per metre of depth)
     projectile_radius: float        # m
     impact_velocity: np.ndarray     # m/s, vector
     impact_point: np.ndarray        # m, on z = 0
     direction: np.ndarray           # unit vector of the incoming path
+    boundary: str = "free"          # the target's outer boundary: 'absorbing' or 'free'
+    damping: np.ndarray = None      # per-particle drag sigma (1/s) of the absorbing layer, None if free
+    ejecta_height: float = 0.0      # m above the pre-impact surface
+    ejecta_shape: str = "plane"     # 'plane' or 'sphere' (engine.diagnostics.EjectaDetector)
+    ejecta_centre: np.ndarray = None
+    ejecta_radius: float = 0.0      # m, the sphere target's radius
+    coarse_spacing: float = 0.0     # m, the largest target spacing (= spacing when uniform)
+    projectile_cppr: float = 0.0    # projectile particles per radius, as built (r_p / projectile spacing)
+    graded: bool = False
+    warnings: list = dataclasses.field(default_factory=list)
+    h_cap: np.ndarray = None        # per-particle upper bound of h (m): H_CAP_FACTOR x its initial h
+
+
+#: a particle's smoothing length may grow to this many times its initial value (expanding ejecta)
+H_CAP_FACTOR = 4.0
+#: the absorbing layer is at most this fraction of the distance from the impact point to the boundary
+MAX_LAYER_FRACTION = 0.3
+
+
+def longitudinal_speed(material):
+    """Elastic longitudinal wave speed of the (matrix) material at its reference state (m/s):
+    sqrt((K + 4 mu/3) / rho_s0); the P-alpha bulk has the matrix sound speed (eq 3.3)."""
+    K = material.bulk_modulus or 0.0
+    mu = material.shear_modulus if material.has_strength else 0.0
+    return math.sqrt((K + 4.0 * mu / 3.0) / material.rho0)
+
+
+def boundary_distance(t, dim, x):
+    """Distance (m) of points x inside the target from its outer boundary (all but the top z = 0)."""
+    if t["shape"] == "half-sphere":
+        return t["radius"] - np.sqrt(np.sum(x ** 2, axis=1))
+    if t["shape"] == "box":
+        size = np.asarray(t["size"], float)
+        d = [0.5 * size[k] - np.abs(x[:, k]) for k in range(dim - 1)] + [size[-1] + x[:, -1]]
+        return np.min(np.stack(d, axis=1), axis=1)
+    c = np.zeros(dim)
+    c[-1] = -t["radius"]
+    return t["radius"] - np.sqrt(np.sum((x - c) ** 2, axis=1))
 
 
 def build(s):
@@ -199,10 +231,7 @@ def build(s):
     dim = run["dimension"]
     target, proj = scene_materials(s)
     flags, reasons = select_physics(s, target, proj)
-    dx = res["spacing"] if res["spacing"] > 0 else (target_volume(t, dim) / res["target_particles"]) ** (1.0 / dim)
-    dxp = res["projectile_spacing"] if res["projectile_spacing"] > 0 else dx
-    xt = target_positions(t, dim, dx, res["lattice"])
-    rho_t = target.bulk_density
+    warnings = []
     # projectile
     rho_p = proj.rho0
     if pr["radius"] is not None:
@@ -212,13 +241,38 @@ def build(s):
         M = pr["mass"]
         r_p = (3.0 * M / (4.0 * math.pi * rho_p)) ** (1.0 / 3.0)
     M_eff = M if dim == 3 else math.pi * r_p ** 2 * rho_p  # 2-D: per metre of depth
+    cppr = res["projectile_cppr"]
+    graded = cppr > 0 and t["shape"] == "half-sphere"
+    if cppr > 0:
+        dx = dxp = r_p / cppr   # the target's fine spacing follows the projectile's
+    else:
+        dx = res["spacing"] if res["spacing"] > 0 else (target_volume(t, dim) / res["target_particles"]) ** (1.0 / dim)
+        dxp = res["projectile_spacing"] if res["projectile_spacing"] > 0 else dx
+    # target
+    if graded:
+        r_core = res["fine_radius"] * r_p
+        coarse = res["coarse_spacing"] if res["coarse_spacing"] > 0 else math.inf
+        xt, vol_t, sp_t = graded_half_ball(dim, t["radius"], dx, r_core, res["grading_ratio"], coarse,
+                                           lambda d, step, lo, hi: lattice(res["lattice"], d, step, lo, hi),
+                                           seed=run["seed"])
+        reasons.append(f"graded resolution: spacing {dx:.4g} m within {r_core:.4g} m of the impact point "
+                       f"({res['fine_radius']:g} projectile radii), growing by {res['grading_ratio']:g} per shell "
+                       f"to {float(sp_t.max()):.4g} m at the boundary")
+    else:
+        xt = target_positions(t, dim, dx, res["lattice"])
+        vol_t = np.full(xt.shape[0], dx ** dim)
+        sp_t = np.full(xt.shape[0], dx)
+    rho_t = target.bulk_density
     g = lattice(res["lattice"], dim, dxp, [-r_p] * dim, [r_p] * dim)
     if g.shape[0]:
         g[:, -1] -= np.mean(g[:, -1])  # centre the lattice vertically
     xp = g[np.sum(g ** 2, axis=1) <= r_p * r_p]
     if xp.shape[0] == 0:
         xp = np.zeros((1, dim))
-        reasons.append(f"projectile radius {r_p:.3g} m is below its spacing {dxp:.3g} m: one particle")
+        msg = (f"the projectile (radius {r_p:.3g} m) is below its spacing {dxp:.3g} m: ONE particle, not a "
+               f"resolved impact (resolution.single_particle_projectile = true)")
+        reasons.append(msg)
+        warnings.append(msg)
     xp -= xp.mean(axis=0)
     theta = math.radians(pr["angle"])
     d = np.zeros(dim)
@@ -236,16 +290,59 @@ def build(s):
     n_t, n_p = xt.shape[0], xp.shape[0]
     x = np.concatenate([xt, xp])
     v = np.concatenate([np.zeros((n_t, dim)), np.repeat(v_imp[None], n_p, axis=0)])
-    m = np.concatenate([np.full(n_t, rho_t * dx ** dim), np.full(n_p, M_eff / n_p)])
+    m = np.concatenate([rho_t * vol_t, np.full(n_p, M_eff / n_p)])
     rho = np.concatenate([np.full(n_t, rho_t), np.full(n_p, rho_p)])
     h_p = res["hdx"] * max(dxp, (M_eff / n_p / rho_p) ** (1.0 / dim))
-    h = np.concatenate([np.full(n_t, res["hdx"] * dx), np.full(n_p, h_p)])
+    h = np.concatenate([res["hdx"] * sp_t, np.full(n_p, h_p)])
     mat = np.concatenate([np.full(n_t, TARGET), np.full(n_p, PROJECTILE)])
     p = Particles.create(x, v, m, rho, 0.0, h, mat=mat)
     p.extra["x0"] = p.x.copy()
+    # outer boundary
+    boundary = t["boundary"] or ("free" if t["shape"] == "sphere" else "absorbing")
+    c_l = longitudinal_speed(target)
+    damping = None
+    if boundary == "absorbing":
+        dist = boundary_distance(t, dim, xt)
+        s_b = float(sp_t[np.argmin(dist)]) if n_t else dx
+        reach = float(np.min(boundary_distance(t, dim, impact[None])))
+        thickness = min(t["absorbing_layers"] * s_b, MAX_LAYER_FRACTION * reach)
+        if thickness < t["absorbing_layers"] * s_b:
+            reasons.append(f"absorbing layer capped at {MAX_LAYER_FRACTION:g} of the {reach:.4g} m from the impact "
+                           f"point to the boundary ({thickness / s_b:.3g} spacings of {s_b:.4g} m)")
+        sigma_max = t["absorbing_strength"] * c_l / thickness
+        damping = np.concatenate([damping_profile(dist, thickness, sigma_max), np.zeros(n_p)])
+        reasons.append(f"absorbing boundary: damping layer {thickness:.4g} m thick ({t['absorbing_layers']:g} "
+                       f"spacings of {s_b:.4g} m asked), sigma_max = {sigma_max:.4g} 1/s = "
+                       f"{t['absorbing_strength']:g} c_l / thickness (c_l = {c_l:.4g} m/s), "
+                       f"{int(np.sum(damping > 0))} particles in it")
+    else:
+        reach = {"half-sphere": t["radius"] - float(np.linalg.norm(impact)),
+                 "sphere": 2.0 * t["radius"]}.get(t["shape"])
+        if reach is None:
+            size = np.asarray(t["size"], float)
+            reach = min([0.5 * size[k] - abs(impact[k]) for k in range(dim - 1)] + [size[-1]])
+        t_back = 2.0 * reach / c_l
+        reasons.append(f"free outer boundary: the first reflection returns to the impact point after about "
+                       f"{t_back:.4g} s (2 x {reach:.4g} m / c_l = {c_l:.4g} m/s)")
+        if run["end_time"] > t_back:
+            warnings.append(f"target.boundary = 'free' and run.end_time = {run['end_time']:g} s exceeds the return "
+                            f"of the first reflection from the target's outer boundary (about {t_back:.4g} s): "
+                            f"beta and the ejecta after it include reflected waves; use target.boundary = "
+                            f"'absorbing' or a larger target")
+    # ejecta detection surface
+    H = run["ejecta_height"] if run["ejecta_height"] is not None else 2.0 * r_p
+    if t["shape"] == "sphere":
+        shape_e, c_e, R_e = "sphere", np.r_[np.zeros(dim - 1), -t["radius"]], t["radius"]
+    else:
+        shape_e, c_e, R_e = "plane", np.zeros(dim), 0.0
+    reasons.append(f"ejecta: crossings of the {'plane z' if shape_e == 'plane' else 'sphere r - R'} = {H:.4g} m "
+                   f"above the pre-impact surface with speed >= {run['escape_velocity']:g} m/s")
     physics = Physics(dim=dim, kernel=ph["kernel"], courant=ph["courant"], av_alpha=ph["av_alpha"],
                       av_beta=ph["av_beta"], artificial_stress=ph["artificial_stress"],
                       particle_spacing=dx, gradient_correction=ph["gradient_correction"], seed=run["seed"],
                       max_wall_s=run["max_wall_s"] if run["max_wall_s"] > 0 else np.inf,
-                      dt_min=1e-12 * run["end_time"], h_max=4.0 * max(res["hdx"] * dx, h_p), **flags)
-    return SceneSetup(p, [target, proj], physics, reasons, dx, dxp, M_eff, r_p, v_imp, impact, d)
+                      dt_min=1e-12 * run["end_time"], h_max=4.0 * max(float(h.max()), h_p), **flags)
+    return SceneSetup(p, [target, proj], physics, reasons, dx, dxp, M_eff, r_p, v_imp, impact, d,
+                      boundary=boundary, damping=damping, ejecta_height=H, ejecta_shape=shape_e,
+                      ejecta_centre=c_e, ejecta_radius=R_e, coarse_spacing=float(sp_t.max()) if n_t else dx,
+                      projectile_cppr=r_p / dxp, graded=graded, warnings=warnings, h_cap=H_CAP_FACTOR * h)

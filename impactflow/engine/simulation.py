@@ -20,6 +20,7 @@ import numpy as np
 
 from .. import eos as eos_mod
 from . import stepping
+from .boundary import damp
 from .kernels import KERNEL_NAMES
 from .neighbours import NeighbourSearch
 from .particles import EVOLVED, Particles
@@ -140,7 +141,10 @@ PHASES = ("neighbours", "pair_loops", "particle_kernels", "integration")
 class Simulation:
     """Integrates a `Particles` set with the physics of a `Physics` spec."""
 
-    def __init__(self, particles, materials, physics, v_drive=None):
+    def __init__(self, particles, materials, physics, v_drive=None, damping=None, h_cap=None):
+        """damping: per-particle drag coefficient sigma (1/s) of an absorbing layer
+        (engine.boundary), None for none; h_cap: per-particle upper bound of h (m), replacing
+        physics.h_max (graded resolution: each particle's cap follows its own spacing)."""
         self.p = particles
         self.mt = materials if isinstance(materials, MaterialTable) else MaterialTable(materials)
         self.ph = physics
@@ -151,6 +155,18 @@ class Simulation:
         box = tuple(physics.box) if physics.box else (0.0,) * self.dim
         self.box = np.asarray(box, np.float64)
         self.v_drive = None if v_drive is None else np.ascontiguousarray(v_drive, np.float64)
+        if damping is not None:
+            damping = np.ascontiguousarray(damping, np.float64)
+            if damping.shape != (particles.n,) or not np.all(np.isfinite(damping)) or np.any(damping < 0):
+                raise ValueError("damping must be one finite sigma >= 0 (1/s) per particle")
+            if not np.any(damping > 0):
+                damping = None
+        self.damping = damping
+        # momentum (kg m/s) and kinetic energy (J) the absorbing layer has taken out, and their rates
+        self.absorbed_momentum = np.zeros(particles.dim)
+        self.absorbed_energy = 0.0
+        self._absorb_rate_p = np.zeros(particles.dim)
+        self._absorb_rate_e = np.zeros(1)
         n, d = particles.n, self.dim
         self.P = np.zeros(n)
         self.cs = np.zeros(n)
@@ -198,6 +214,7 @@ class Simulation:
         self.fields = [f for f in particles.evolved() if not (self.summation and f == "rho")]
         self.h_max = physics.h_max if physics.h_max is not None else (
             physics.h_max_factor * float(particles.h.max()) if n else np.inf)
+        self.h_cap = None if h_cap is None else np.ascontiguousarray(h_cap, np.float64)
 
     def _setup_porosity(self, p):
         """Per-material alpha(rho) tables and crush rows; alpha starts at each material's alpha_0."""
@@ -299,6 +316,8 @@ class Simulation:
         phase["pair_loops"] += t2 - t1
         if p.driven is not None:
             stepping.hold_driven(p.driven, self.v_drive, p.v, r["v"])
+        if self.damping is not None:
+            damp(self.damping, p.m, p.v, r["v"], self._absorb_rate_p, self._absorb_rate_e)
         if ph.evolve_h:
             stepping.smoothing_length_rate(self.dim, p.h, p.rho, r["rho"], r["h"])
         else:
@@ -393,6 +412,9 @@ class Simulation:
             y = getattr(p, name)
             stepping.axpy(y.reshape(-1), y.reshape(-1), dt, self._rate(name).reshape(-1))
         self._project(p)
+        if self.damping is not None:  # what the mid-step drag took out over this step
+            self.absorbed_momentum += dt * self._absorb_rate_p
+            self.absorbed_energy += dt * float(self._absorb_rate_e[0])
         self.time += dt
         self.dt = dt
         self.stats.steps += 1
@@ -406,7 +428,10 @@ class Simulation:
     def _project(self, p):
         """Constraints after an update: h bounds, periodic wrap, prescribed velocities."""
         if self.ph.evolve_h:
-            stepping.clamp_array(p.h, self.ph.h_min, self.h_max)
+            if self.h_cap is not None:
+                stepping.clamp_each(p.h, self.ph.h_min, self.h_cap)
+            else:
+                stepping.clamp_array(p.h, self.ph.h_min, self.h_max)
         if self.box.any():
             stepping.wrap_periodic(p.x, self.box)
         if p.driven is not None:
@@ -474,5 +499,11 @@ class Simulation:
 
     # ------------------------------------------------------------------ diagnostics
     def totals(self):
+        """(mass kg, momentum kg m/s, energy J) of the particles."""
         mass, mom, energy = stepping.conserved_totals(self.p.m, self.p.v, self.p.e)
         return mass, mom, energy
+
+    def totals_with_absorbed(self):
+        """`totals` plus what the absorbing layer took out: conserved to the scheme's accuracy."""
+        mass, mom, energy = self.totals()
+        return mass, np.asarray(mom) + self.absorbed_momentum, energy + self.absorbed_energy

@@ -131,6 +131,16 @@ def smoothing_length_rate(dim, h, rho, drho, out):
 
 
 @njit(cache=True, parallel=True)
+def clamp_each(a, lo, hi):
+    """a[i] into [lo, hi[i]] (per-element upper bound)."""
+    for i in prange(a.shape[0]):
+        if a[i] < lo:
+            a[i] = lo
+        elif a[i] > hi[i]:
+            a[i] = hi[i]
+
+
+@njit(cache=True, parallel=True)
 def clamp_array(a, lo, hi):
     for i in prange(a.shape[0]):
         if a[i] < lo:
