@@ -5,7 +5,8 @@ campaign file, or an inline ``[scene]`` table), a ``[sweep]`` product grid
 and an optional ``[sweep.zip]`` group of axes that vary together, an
 ``[execution]`` table and an optional ``[cluster]`` table (dask-jobqueue).
 Sweep keys name a scene key by its last part (``alpha0``, ``velocity``,
-``angle``; ``resolution`` means resolution.target_particles) or by its
+``angle``; ``resolution`` means resolution.target_particles, ``projectile_cppr``
+resolution.projectile_cppr) or by its
 dotted path (``projectile.velocity``).
 
 Everything is validated before any compute: every job's scene is resolved
@@ -39,9 +40,10 @@ from .scene import SCHEMA, SceneError, _suggest, load_scene, read_toml
 #: scene keys that do not change a job's physics (excluded from its id)
 COSMETIC_KEYS = {("run", "snapshot_every"), ("run", "snapshot_stride"), ("run", "max_wall_s")}
 #: sweep-key aliases and the dimension names campaign.nc uses for them
-ALIASES = {"resolution": ("resolution", "target_particles"), "alpha0": ("target", "alpha0"),
+ALIASES = {"resolution": ("resolution", "target_particles"), "projectile_cppr": ("resolution", "projectile_cppr"),
+           "alpha0": ("target", "alpha0"),
            "velocity": ("projectile", "velocity"), "angle": ("projectile", "angle")}
-DIM_UNITS = {"alpha0": "1", "velocity": "m s-1", "angle": "degree", "resolution": "1"}
+DIM_UNITS = {"alpha0": "1", "velocity": "m s-1", "angle": "degree", "resolution": "1", "projectile_cppr": "1"}
 EXECUTION_KEYS = {"workers": int, "threads_per_job": int, "scheduler": str, "max_tries": int}
 CLUSTER_KEYS = {"kind": str, "queue": str, "cores": int, "processes": int, "memory": str, "walltime": str,
                 "account": str, "job_extra_directives": list, "job_script_prologue": list}

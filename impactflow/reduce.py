@@ -25,15 +25,22 @@ from . import __version__
 from .diagnostics import EJECTA_VELOCITY_GRID
 from .io.particles import write_netcdf
 
+#: sweep dimensions that are resolution levels, and the relative spacing of a level's value
+RESOLUTION_DIMS = {"resolution": "target_particles", "projectile_cppr": "projectile_cppr"}
+
 FINAL_VARIABLES = {
-    "beta": ("1", "momentum transfer efficiency at the end time (surface normal)"),
+    "beta": ("1", "momentum transfer efficiency at the end time (surface normal), from the ejecta that "
+                  "crossed the detection surface"),
     "beta_along_impact": ("1", "momentum transfer efficiency along the incoming direction, end time"),
-    "ejecta_mass": ("kg", "ejecta mass (v_z >= escape velocity) at the end time"),
+    "beta_ejecta_direction": ("1", "DART-definition beta (Cheng et al. 2023) along the net ejecta momentum"),
+    "beta_instantaneous": ("1", "NOT a momentum transfer: the instantaneous v_z >= v_esc criterion"),
+    "ejecta_mass": ("kg", "mass that crossed the detection surface with speed >= escape velocity, end time"),
     "crater_radius": ("m", "crater radius at the end time"),
     "crater_depth": ("m", "crater depth at the end time"),
     "mass_error": ("1", "relative error of the total mass"),
     "momentum_error": ("1", "relative error of the total momentum"),
     "energy_error": ("1", "relative error of the total energy"),
+    "spacing": ("m", "the target's particle spacing at the impact point"),
 }
 
 
@@ -93,7 +100,10 @@ def reduce_campaign(camp, write=True):
             continue
         with xr.open_dataset(d / "summary.nc") as s:
             for k in FINAL_VARIABLES:
-                finals[k][i] = float(s[k].values[-1])
+                if k == "spacing":
+                    finals[k][i] = float(s.attrs.get("spacing", np.nan))
+                elif k in s:
+                    finals[k][i] = float(s[k].values[-1])
             cum[i] = s["ejecta_mass_cumulative"].values[-1]
             wall[i] = float(s.attrs["wall_time_s"])
             steps[i] = float(s.attrs["steps"])
@@ -120,8 +130,9 @@ def reduce_campaign(camp, write=True):
                                  {"units": "m s-1", "long_name": "ejecta velocity threshold v_z"})
     coords["time"] = ("time", times, {"units": "s", "long_name": "simulated time"})
     ds = xr.Dataset(dv, coords=coords)
-    if "resolution" in dims and ds.sizes["resolution"] >= 3:
-        _add_richardson(ds, camp)
+    for rdim in RESOLUTION_DIMS:
+        if rdim in dims and ds.sizes[rdim] >= 3:
+            _add_richardson(ds, camp, rdim)
     ds.attrs.update(
         campaign=str(camp.path), impactflow_version=__version__,
         provenance=json.dumps(dict(version=__version__, campaign=str(camp.path.resolve()),
@@ -134,23 +145,31 @@ def reduce_campaign(camp, write=True):
     return ds
 
 
-def _add_richardson(ds, camp):
-    """beta and ejecta mass extrapolated in the spacing h ~ N^(-1/d) over the resolution axis (3 finest)."""
+def _add_richardson(ds, camp, rdim):
+    """beta and ejecta mass extrapolated in the spacing over the resolution axis `rdim` (3 finest levels).
+
+    Relative spacing of a level: N^(-1/d) for target_particles, 1/cppr for projectile_cppr.
+    Writes beta_extrapolated, beta_error (|extrapolated - finest|), beta_order (observed order;
+    NaN where the three finest levels are not monotone) and the same for ejecta_mass.
+    """
     from .verification.convergence import richardson
     dim = camp.base_scene["run"]["dimension"]
-    h = np.asarray(ds["resolution"].values, float) ** (-1.0 / dim)
+    levels = np.asarray(ds[rdim].values, float)
+    h = levels ** (-1.0 / dim) if rdim == "resolution" else 1.0 / levels
     for var in ("beta", "ejecta_mass"):
         da = ds[var]
-        other = [d for d in da.dims if d != "resolution"]
-        moved = da.transpose(*other, "resolution").values
+        other = [d for d in da.dims if d != rdim]
+        moved = da.transpose(*other, rdim).values
         ext = np.full(moved.shape[:-1], np.nan)
         est = np.full(moved.shape[:-1], np.nan)
         order = np.full(moved.shape[:-1], np.nan)
         for idx in np.ndindex(*moved.shape[:-1]):
             ext[idx], est[idx], order[idx] = richardson(h, moved[idx])
         units = da.attrs.get("units", "1")
-        ds[f"{var}_extrapolated"] = (other, ext, {"units": units, "long_name": f"Richardson-extrapolated {var}"})
-        ds[f"{var}_error_estimate"] = (other, est, {"units": units,
-                                                    "long_name": f"|{var}_extrapolated - {var}(finest)|"})
-        ds[f"{var}_observed_order" if var != "beta" else "observed_order"] = (
-            other, order, {"units": "1", "long_name": f"observed convergence order of {var} in the spacing"})
+        ds[f"{var}_extrapolated"] = (other, ext, {"units": units, "long_name": f"Richardson-extrapolated {var} "
+                                                  f"over {rdim}"})
+        ds[f"{var}_error"] = (other, est, {"units": units, "long_name": f"error estimate of the finest level's "
+                                           f"{var}: |{var}_extrapolated - {var}(finest)|, or the last "
+                                           f"difference where no order is observed"})
+        ds[f"{var}_order"] = (other, order, {"units": "1",
+                                             "long_name": f"observed convergence order of {var} in the spacing"})

@@ -64,12 +64,24 @@ def make_report(source, outdir=None):
     if "alpha0" in ds["beta"].dims:
         others = _series_dims(ds, "alpha0")
         fig, ax = plt.subplots(figsize=(5.5, 4))
+        rdims = [d for d in ("resolution", "projectile_cppr") if d in others]
+        if rdims and "beta_extrapolated" in ds:
+            for sel in _combos(ds, [d for d in others if d not in rdims]):
+                y = ds["beta_extrapolated"].sel(sel)
+                ax.errorbar(ds["alpha0"], y, yerr=ds["beta_error"].sel(sel), fmt="s--", capsize=3,
+                            label="extrapolated " + _label(sel))
         for sel in _combos(ds, others):
             y = ds["beta"].sel(sel)
-            ax.plot(ds["alpha0"], y, "o-", label=_label(sel))
+            yerr = ds["beta_error"].sel({k: v for k, v in sel.items() if k not in rdims}) \
+                if "beta_error" in ds and not rdims else None
+            ax.errorbar(ds["alpha0"], y, yerr=yerr, fmt="o-", capsize=3, label=_label(sel))
         ax.set_xlabel("initial distention alpha_0")
         ax.set_ylabel("beta (momentum transfer)")
         ax.set_title("beta versus distention")
+        if "beta_error" not in ds:
+            ax.text(0.02, 0.02, "UNCONVERGED: one resolution, no error estimate\n"
+                    "(sweep resolution.projectile_cppr for one)", transform=ax.transAxes, fontsize=8,
+                    color="tab:red", va="bottom")
         ax.legend(fontsize=7)
         figs.append(("beta versus distention", save(fig, "beta_vs_distention.png")))
         fig, ax = plt.subplots(figsize=(5.5, 4))
@@ -98,17 +110,32 @@ def make_report(source, outdir=None):
     ax.set_ylabel("beta(t)")
     ax.legend(fontsize=7)
     figs.append(("beta(t)", save(fig, "beta_t.png")))
-    if "resolution" in ds["beta"].dims:
+    for rdim in [d for d in ("resolution", "projectile_cppr") if d in ds["beta"].dims]:
+        others = _series_dims(ds, rdim)
         fig, ax = plt.subplots(figsize=(5.5, 4))
-        others = _series_dims(ds, "resolution")
         for sel in _combos(ds, others):
             sub = ds.sel(sel)
-            ref = sub["beta"].values[-1]
-            err = np.abs(sub["beta"].values - ref)
-            ax.loglog(sub["wall_time"].values[:-1], np.maximum(err[:-1], 1e-12), "o-", label=_label(sel))
+            line = ax.plot(sub["spacing"], sub["beta"], "o-", label=_label(sel))[0]
+            if "beta_extrapolated" in ds and np.isfinite(float(sub["beta_extrapolated"])):
+                ax.errorbar([0.0], [float(sub["beta_extrapolated"])], yerr=[float(sub["beta_error"])], fmt="*",
+                            color=line.get_color(), capsize=3)
+        ax.set_xlabel("target spacing at the impact point (m)")
+        ax.set_ylabel("beta")
+        ax.set_xlim(left=0.0)
+        ax.set_title("beta against spacing (star: Richardson extrapolation)")
+        ax.legend(fontsize=7)
+        figs.append(("beta against spacing", save(fig, "beta_vs_spacing.png")))
+        fig, ax = plt.subplots(figsize=(5.5, 4))
+        for sel in _combos(ds, others):
+            sub = ds.sel(sel)
+            if "beta_extrapolated" in ds and np.isfinite(float(sub["beta_extrapolated"])):
+                err, what = np.abs(sub["beta"].values - float(sub["beta_extrapolated"])), "|beta - beta_extrapolated|"
+            else:
+                err, what = np.abs(sub["beta"].values - sub["beta"].values[-1]), "|beta - beta(finest)|"
+            ax.loglog(sub["wall_time"].values, np.maximum(err, 1e-12), "o-", label=_label(sel))
         ax.set_xlabel("wall time (s)")
-        ax.set_ylabel("|beta - beta(finest)|")
-        ax.set_title("error against run time (resolution ladder)")
+        ax.set_ylabel("beta error")
+        ax.set_title(f"error against run time ({rdim} ladder; {what})", fontsize=8)
         ax.legend(fontsize=7)
         figs.append(("error against run time", save(fig, "error_vs_walltime.png")))
     fig, ax = plt.subplots(figsize=(5.5, 2 + 0.25 * ds["status"].size))

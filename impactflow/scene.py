@@ -381,7 +381,9 @@ def _validate_semantics(where, s, base_dir):
                              f"{target_volume(t, dim) / dx ** dim:.3g} target particles, more than "
                              f"resolution.max_particles = {res['max_particles']}")
         dxp = res["projectile_spacing"] if res["projectile_spacing"] > 0 else dx
-        if 0.5 * dxp * math.sqrt(dim) > r_p_eff and not res["single_particle_projectile"]:
+        from .scene_setup import projectile_positions
+        if (dxp > 0.5 * r_p_eff and not res["single_particle_projectile"]
+                and projectile_positions(res["lattice"], dim, dxp, r_p_eff).shape[0] == 1):
             raise SceneError(f"{where}: the projectile (radius {r_p_eff:.4g} m) is smaller than its spacing "
                              f"({dxp:.4g} m): it would be a single particle. Set resolution.projectile_cppr "
                              f"(particles per projectile radius) to resolve it, or "

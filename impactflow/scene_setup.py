@@ -212,6 +212,17 @@ def longitudinal_speed(material):
     return math.sqrt((K + 4.0 * mu / 3.0) / material.rho0)
 
 
+def projectile_positions(kind, dim, dxp, r_p):
+    """Lattice points of spacing dxp inside the projectile sphere (disk) of radius r_p, centred on 0."""
+    g = lattice(kind, dim, dxp, [-r_p] * dim, [r_p] * dim)
+    if g.shape[0]:
+        g[:, -1] -= np.mean(g[:, -1])  # centre the lattice vertically
+    xp = g[np.sum(g ** 2, axis=1) <= r_p * r_p]
+    if xp.shape[0] == 0:
+        xp = np.zeros((1, dim))
+    return xp - xp.mean(axis=0)
+
+
 def boundary_distance(t, dim, x):
     """Distance (m) of points x inside the target from its outer boundary (all but the top z = 0)."""
     if t["shape"] == "half-sphere":
@@ -263,17 +274,12 @@ def build(s):
         vol_t = np.full(xt.shape[0], dx ** dim)
         sp_t = np.full(xt.shape[0], dx)
     rho_t = target.bulk_density
-    g = lattice(res["lattice"], dim, dxp, [-r_p] * dim, [r_p] * dim)
-    if g.shape[0]:
-        g[:, -1] -= np.mean(g[:, -1])  # centre the lattice vertically
-    xp = g[np.sum(g ** 2, axis=1) <= r_p * r_p]
-    if xp.shape[0] == 0:
-        xp = np.zeros((1, dim))
+    xp = projectile_positions(res["lattice"], dim, dxp, r_p)
+    if xp.shape[0] == 1:
         msg = (f"the projectile (radius {r_p:.3g} m) is below its spacing {dxp:.3g} m: ONE particle, not a "
                f"resolved impact (resolution.single_particle_projectile = true)")
         reasons.append(msg)
         warnings.append(msg)
-    xp -= xp.mean(axis=0)
     theta = math.radians(pr["angle"])
     d = np.zeros(dim)
     d[0] = math.cos(theta)

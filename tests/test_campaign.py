@@ -261,9 +261,9 @@ def test_resolution_sweep_gives_extrapolated_beta_and_error_figure(tmp_path):
     path = write(tmp_path, "[sweep]\nresolution = [100, 200, 400]\n", scene=scene)
     camp = load_campaign(path, output=tmp_path / "camp")
     ds = sweep(camp, echo=lambda *a: None)
-    for v in ("beta_extrapolated", "beta_error_estimate", "observed_order", "ejecta_mass_extrapolated"):
+    for v in ("beta_extrapolated", "beta_error", "beta_order", "ejecta_mass_extrapolated"):
         assert v in ds and "units" in ds[v].attrs
-    assert float(ds["beta_error_estimate"]) >= 0.0 or np.isnan(float(ds["beta_error_estimate"]))
+    assert float(ds["beta_error"]) >= 0.0 or np.isnan(float(ds["beta_error"]))
     from impactflow.report import make_report
     files = make_report(tmp_path / "camp" / "campaign.nc")
     assert any(f.name == "error_vs_walltime.png" for f in files)

@@ -41,6 +41,16 @@ def tiny(**over):
     ({"projectile__start_height": 0.05}, ["start_height", "inside the target"]),
     ({"target__shape": "cube"}, ["target.shape", "half-sphere, sphere, box"]),
     ({"target__radius_m": 3.0}, ["target.radius_m", "did you mean 'radius'"]),
+    ({"run__ejecta_height": -0.1}, ["run.ejecta_height", "> 0"]),
+    ({"run__ejecta_height": 5.0}, ["run.ejecta_height", "above the target's size"]),
+    ({"resolution__projectile_cppr": 400.0}, ["resolution.projectile_cppr", "max_particles"]),
+    ({"resolution__projectile_cppr": 2.0, "resolution__fine_radius": 20.0}, ["resolution.fine_radius",
+                                                                           "beyond the target"]),
+    ({"resolution__projectile_cppr": 2.0, "resolution__grading_ratio": 1.0}, ["resolution.grading_ratio", "> 1"]),
+    ({"resolution__grading_ratio": 0.9}, ["resolution.grading_ratio", "> 1"]),
+    ({"resolution__spacing": 0.3}, ["single particle", "resolution.projectile_cppr"]),
+    ({"target__boundary": "sticky"}, ["target.boundary", "absorbing, free"]),
+    ({"target__shape": "sphere", "target__boundary": "absorbing"}, ["target.boundary", "sphere"]),
 ])
 def test_bad_scene_is_rejected_naming_the_key(over, words):
     with pytest.raises(SceneError) as exc:
@@ -49,6 +59,50 @@ def test_bad_scene_is_rejected_naming_the_key(over, words):
     assert msg.startswith("tiny.toml")
     for w in words:
         assert w in msg
+
+
+@pytest.mark.parametrize("line", ["[run]\nejecta_height = -1.0", "[resolution]\nprojectile_cppr = 500.0",
+                                  "[resolution]\nprojectile_cppr = 2.0\nfine_radius = 50.0",
+                                  "[resolution]\nprojectile_cppr = 2.0\ngrading_ratio = 1.0"])
+def test_cli_bad_resolution_and_ejecta_keys_exit_2(tmp_path, line):
+    scene = tmp_path / "s.toml"
+    scene.write_text('[target]\nmaterial = "basalt"\nradius = 1.0\n[projectile]\nradius = 0.1\n' + line + "\n")
+    r = CliRunner().invoke(main, ["run", str(scene), "--output", str(tmp_path / "out")])
+    assert r.exit_code == 2, r.output
+    key = line.split("\n")[-1].split(" =")[0]
+    assert key in r.output and str(scene) in r.output
+    assert not (tmp_path / "out").exists()
+
+
+def test_single_particle_projectile_only_when_asked_and_warned():
+    s = load_scene(tiny(resolution__spacing=0.3, resolution__single_particle_projectile=True))
+    st = build(s)
+    assert int(np.sum(st.particles.mat == PROJECTILE)) == 1
+    assert any("ONE particle" in w for w in st.warnings)
+
+
+def test_resolved_projectile_and_graded_target():
+    s = load_scene(tiny(resolution__projectile_cppr=4.0, resolution__fine_radius=3.0,
+                        resolution__grading_ratio=1.1, projectile__angle=90.0))
+    st = build(s)
+    p = st.particles
+    proj, targ = p.mat == PROJECTILE, p.mat == TARGET
+    assert st.graded and st.spacing == pytest.approx(0.1 / 4.0)
+    assert st.projectile_cppr == pytest.approx(4.0)
+    assert 40 <= int(proj.sum()) <= 60  # pi cppr^2 ~ 50 in 2-D
+    # masses follow the local volume: target total = bulk density x half-disk area
+    assert float(p.m[targ].sum()) == pytest.approx(st.materials[0].bulk_density * 0.5 * np.pi, rel=0.01)
+    assert p.m[proj].max() / p.m[targ].min() < 5.0   # comparable particle masses at the impact point
+    assert p.h[targ].max() > 3.0 * p.h[targ].min()   # graded: h follows the local spacing
+    assert st.boundary == "absorbing" and st.damping is not None and st.damping[proj].max() == 0.0
+    assert st.ejecta_height == pytest.approx(0.2)
+
+
+def test_free_boundary_warns_when_the_reflection_returns_before_the_end():
+    st = build(load_scene(tiny(target__boundary="free", run__end_time=2e-3, run__output_every=1e-3)))
+    assert st.damping is None and any("first reflection" in w for w in st.warnings)
+    st = build(load_scene(tiny(target__boundary="free")))
+    assert not st.warnings
 
 
 def test_cli_bad_scene_exits_2_and_leaves_no_folder(tmp_path):

@@ -85,7 +85,7 @@ from ..materials import murnaghan
 from .common import finish
 from .registry import VerificationError, register
 
-_COMMON = dict(K=1.0, mu=0.3, rho0=1.0, amplitude=1e-4, hdx=1.3, courant=0.3, av_alpha=1.0, av_beta=2.0,
+_COMMON = dict(shape="bump", K=1.0, mu=0.3, rho0=1.0, amplitude=1e-4, hdx=1.3, courant=0.3, av_alpha=1.0, av_beta=2.0,
                kernel="cubic", figure="")
 
 ABSORBING_DEFAULTS = dict(resolution=10, layers=float(DEFAULT_LAYERS), strength=float(DEFAULT_STRENGTH),
@@ -106,16 +106,23 @@ def _material(params):
     return mat, math.sqrt((K + 4.0 * mu / 3.0) / rho0)
 
 
-def _pulse_strain(x, a, b, amplitude):
-    """A sin^2 bump of compressive strain on [a, b]."""
-    s = np.sin(math.pi * (x - a) / (b - a)) ** 2
-    return np.where((x > a) & (x < b), amplitude * s, 0.0)
+def _pulse_strain(x, a, b, amplitude, shape="bump"):
+    """Compressive strain of the pulse on [a, b]: 'bump', A sin^2(pi u), or 'wavelet', its zero-mean
+    derivative A sin(2 pi u) (compression leading, then tension), u = (x - a)/(b - a)."""
+    u = (x - a) / (b - a)
+    if shape == "bump":
+        s = np.sin(math.pi * u) ** 2
+    elif shape == "wavelet":
+        s = -np.sin(2.0 * math.pi * u)
+    else:
+        raise VerificationError(f"pulse shape must be 'bump' or 'wavelet' (got {shape!r})")
+    return np.where((u > 0.0) & (u < 1.0), amplitude * s, 0.0)
 
 
 def _simulation(params, x, spacing, sigma):
     mat, c_l = _material(params)
     rho0, mu = params["rho0"], params["mu"]
-    strain = _pulse_strain(x, _PULSE[0], _PULSE[1], params["amplitude"])
+    strain = _pulse_strain(x, _PULSE[0], _PULSE[1], params["amplitude"], params["shape"])
     n = x.size
     p = Particles.create(x[:, None], (c_l * strain)[:, None], rho0 * spacing, rho0 * (1.0 + strain), 0.0,
                          params["hdx"] * spacing)

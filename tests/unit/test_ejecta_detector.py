@@ -1,0 +1,73 @@
+"""The ejecta detection surface: crossings, hand-computed beta definitions, M(>v)."""
+import numpy as np
+import pytest
+
+from impactflow import diagnostics as dg
+
+
+def test_crossing_is_recorded_once_and_only_from_below():
+    # particle 0 starts below and rises through z = 1; particle 1 starts above (an incoming
+    # projectile) moving down, then comes back up; particle 2 rises but too slowly to matter later
+    det = dg.EjectaDetector(3, 2, height=1.0)
+    m = np.array([1.0, 2.0, 3.0])
+    x = np.array([[0.0, -0.5], [0.0, 3.0], [0.0, 0.5]])
+    v = np.array([[1.0, 10.0], [0.0, -5.0], [0.0, 0.1]])
+    det.update(x, v, m, 0.0)
+    assert det.index.size == 0 and list(det.state) == [1, 0, 1]
+    x[0, 1], x[1, 1] = 1.2, 2.0          # 0 crosses; 1 still above, never below yet
+    v[1, 1] = 5.0
+    assert det.update(x, v, m, 1e-3) == 1
+    assert det.index.tolist() == [0] and det.time.tolist() == [1e-3]
+    x[0, 1] = 0.5                          # 0 falls back and crosses again: not recorded twice
+    det.update(x, v, m, 2e-3)
+    x[0, 1] = 1.5
+    det.update(x, v, m, 3e-3)
+    assert det.index.tolist() == [0]
+    x[1, 1], v[1, 1] = 0.5, -1.0           # 1 goes below ...
+    det.update(x, v, m, 4e-3)
+    x[1, 1], v[1, 1] = 1.1, 4.0            # ... and comes up: now it counts
+    x[2, 1], v[2, 1] = 1.05, -0.1          # 2 is above but moving down: not a crossing
+    det.update(x, v, m, 5e-3)
+    assert det.index.tolist() == [0, 1]
+    assert det.mass.tolist() == [1.0, 2.0]
+    assert np.allclose(det.velocity, [[1.0, 10.0], [0.0, 4.0]])
+    assert det.ejecta(5.0).tolist() == [True, False]
+    assert np.allclose(det.momentum(5.0), [1.0, 10.0])
+    assert np.allclose(det.momentum(1.0), [1.0, 18.0])
+
+
+def test_sphere_detection_surface_counts_radial_crossings():
+    det = dg.EjectaDetector(2, 3, height=0.5, shape="sphere", centre=[0.0, 0.0, -2.0], radius=2.0)
+    m = np.ones(2)
+    x = np.array([[2.3, 0.0, -2.0], [0.0, 0.0, 0.2]])
+    v = np.array([[3.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    det.update(x, v, m, 0.0)
+    x[0, 0] = 2.6          # outward through r = 2.5 sideways (a plane would miss it)
+    x[1, 2] = 0.6          # r - R = 0.6 above the top
+    det.update(x, v, m, 1.0)
+    assert sorted(det.index.tolist()) == [0, 1]
+
+
+def test_beta_definitions_by_hand():
+    # projectile 2 kg at 10 m/s, 30 degrees below the horizontal, along +x: U = (8.660, -5)
+    U = np.array([10.0 * np.cos(np.pi / 6), -10.0 * np.sin(np.pi / 6)])
+    p_ej = np.array([1.0, 4.0])
+    beta, beta_u, beta_e = dg.crossing_momentum_transfer(p_ej, 2.0, U)
+    assert beta == pytest.approx(1.0 + 4.0 / (2.0 * 5.0))
+    u = -U / 10.0
+    assert beta_u == pytest.approx(1.0 + (1.0 * u[0] + 4.0 * u[1]) / 20.0)
+    # DART: p_ej = m (beta - 1)(-E.U) E, E = p_ej / |p_ej| -> beta = 1 + |p|^2 / (m (-p.U))
+    E = p_ej / np.linalg.norm(p_ej)
+    beta_dart = 1.0 + np.linalg.norm(p_ej) / (2.0 * (-E @ U))
+    assert beta_e == pytest.approx(beta_dart)
+    assert dg.crossing_momentum_transfer(np.zeros(2), 2.0, U) == (1.0, 1.0, 1.0)
+    # normal incidence, vertical ejecta: all three agree
+    b = dg.crossing_momentum_transfer(np.array([0.0, 0.0, 30.0]), 2.0, np.array([0.0, 0.0, -10.0]))
+    assert b == pytest.approx((2.5, 2.5, 2.5))
+
+
+def test_cumulative_mass_from_crossing_speeds():
+    mass = np.array([1.0, 2.0, 4.0])
+    speed = np.array([0.5, 5.0, 50.0])
+    grid = np.array([0.1, 1.0, 5.0, 10.0, 100.0])
+    assert dg.crossing_cumulative_mass(mass, speed, grid).tolist() == [7.0, 6.0, 6.0, 4.0, 0.0]

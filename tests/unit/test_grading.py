@@ -1,0 +1,54 @@
+"""Graded resolution: shells partition the half-ball exactly, spacing grows by a bounded ratio."""
+import math
+
+import numpy as np
+import pytest
+
+from impactflow.grading import count_estimate, graded_half_ball, graded_line, shell_spacings
+
+
+def test_shells_end_on_the_radius_and_grow_by_the_ratio():
+    edges, sp = shell_spacings(1.0, 15.0, 0.1, 1.1)
+    assert edges[0] == 1.0 and edges[-1] == 15.0
+    assert np.allclose(np.diff(edges), sp)
+    growth = sp[1:] / sp[:-1]
+    assert np.allclose(growth, 1.1)
+    assert 0.8 < sp[0] / 0.1 / 1.1 < 1.25  # first shell ~ ratio x the fine spacing (one rescale factor)
+
+
+def test_shell_spacing_is_capped():
+    _, sp = shell_spacings(1.0, 30.0, 0.1, 1.2, s_max=1.0)
+    assert sp.max() <= 1.0 * 1.3
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_volumes_partition_the_half_ball(dim):
+    R, s, rc = 10.0, 0.25, 2.0
+    x, vol, sp = graded_half_ball(dim, R, s, rc, 1.1)
+    exact = (2.0 / 3.0 * math.pi * R ** 3) if dim == 3 else 0.5 * math.pi * R ** 2
+    core = (2.0 / 3.0 * math.pi * rc ** 3) if dim == 3 else 0.5 * math.pi * rc ** 2
+    # shells are exact; the cubic core differs from its ball by its jagged edge only
+    assert abs(vol.sum() - exact) < 0.05 * core
+    assert np.all(x[:, -1] < 0.0)
+    r = np.sqrt(np.sum(x ** 2, axis=1))
+    assert r.max() < R
+    assert abs(x.shape[0] - count_estimate(dim, R, s, rc, 1.1)) < 0.05 * x.shape[0]
+    # each particle's volume is about its spacing^dim (cells are near-isotropic)
+    ratio = vol / sp ** dim
+    assert 0.5 < ratio.min() and ratio.max() < 2.0
+
+
+def test_neighbouring_spacings_differ_by_a_bounded_ratio():
+    x, vol, sp = graded_half_ball(3, 8.0, 0.2, 1.5, 1.12)
+    from scipy.spatial import cKDTree
+    tree = cKDTree(x)
+    d, j = tree.query(x, k=8)
+    worst = np.max(sp[j[:, 1:]] / sp[:, None])
+    assert worst < 1.12 ** 2 * 1.2
+
+
+def test_graded_line_spacings():
+    x, sp = graded_line(10.0, 0.1, 2.0, 1.1)
+    assert np.all(np.diff(x) > 0) and x[-1] < 10.0
+    assert np.allclose(sp[:20], 0.1)
+    assert np.max(sp[1:] / sp[:-1]) < 1.1 * 1.1
