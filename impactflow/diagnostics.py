@@ -91,9 +91,12 @@ def crater(x, v, is_target, v_esc, dx, impact_point, gone=None):
     z_s = np.full(nring, -np.inf)
     np.maximum.at(z_s, ring, xs[:, -1])
     occupied = np.isfinite(z_s)
-    if not occupied[0]:
+    if not occupied.any():
         return 0.0, 0.0
-    depth = max(0.0, -z_s[0] - 0.5 * dx)
+    # the central ring can be empty once the crater opens (its column ejected or still moving up):
+    # the floor is then the innermost occupied ring, not the undisturbed surface
+    first = int(np.argmax(occupied))
+    depth = max(0.0, -z_s[first] - 0.5 * dx)
     if depth <= 0.5 * dx:
         return depth, 0.0
     deepest = int(np.argmin(np.where(occupied, z_s, np.inf)[: max(1, nring // 2)]))

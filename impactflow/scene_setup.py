@@ -200,6 +200,9 @@ class SceneSetup:
 
 #: a particle's smoothing length may grow to this many times its initial value (expanding ejecta)
 H_CAP_FACTOR = 4.0
+#: X_min of the density dt criterion in impact scenes, as a fraction of the smallest initial density
+#: (material expanded 100-fold is debris or vapour; its density no longer limits the step)
+RHO_FLOOR_FRACTION = 0.01
 #: the absorbing layer is at most this fraction of the distance from the impact point to the boundary
 MAX_LAYER_FRACTION = 0.3
 
@@ -347,7 +350,8 @@ def build(s):
                       av_beta=ph["av_beta"], artificial_stress=ph["artificial_stress"],
                       particle_spacing=dx, gradient_correction=ph["gradient_correction"], seed=run["seed"],
                       max_wall_s=run["max_wall_s"] if run["max_wall_s"] > 0 else np.inf,
-                      dt_min=1e-12 * run["end_time"], h_max=4.0 * max(float(h.max()), h_p), **flags)
+                      dt_min=1e-12 * run["end_time"], h_max=4.0 * max(float(h.max()), h_p),
+                      rho_floor_fraction=RHO_FLOOR_FRACTION, **flags)
     return SceneSetup(p, [target, proj], physics, reasons, dx, dxp, M_eff, r_p, v_imp, impact, d,
                       boundary=boundary, damping=damping, ejecta_height=H, ejecta_shape=shape_e,
                       ejecta_centre=c_e, ejecta_radius=R_e, coarse_spacing=float(sp_t.max()) if n_t else dx,

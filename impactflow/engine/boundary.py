@@ -27,9 +27,9 @@ import numpy as np
 from numba import njit
 
 #: layer thickness in local particle spacings (at the boundary)
-DEFAULT_LAYERS = 8.0
+DEFAULT_LAYERS = 2.0
 #: sigma_max L / c_l
-DEFAULT_STRENGTH = 3.0
+DEFAULT_STRENGTH = 3.25
 
 
 def damping_profile(distance, thickness, sigma_max):

@@ -77,6 +77,8 @@ class Physics:
     artificial_stress_n: float = 4.0
     particle_spacing: float = 0.0
     seed: int = 1
+    # X_min of the density dt criterion, as a fraction of the smallest initial density (0: none)
+    rho_floor_fraction: float = 0.0
 
     def active(self):
         """Human-readable list of what runs and what is left out."""
@@ -207,6 +209,7 @@ class Simulation:
             self.e_floor = 1e-2 * max(vmax2 + float((c0 ** 2).max()), 1e-30)
         else:
             self.e_floor = physics.e_floor
+        self.rho_floor = physics.rho_floor_fraction * float(particles.rho.min()) if n else 0.0
         self._have_rates = False
         if physics.density not in ("continuity", "summation"):
             raise ValueError(f"physics.density must be 'continuity' or 'summation' (got {physics.density!r})")
@@ -326,7 +329,7 @@ class Simulation:
         # the hydro criteria first: they set each particle's limit, the others lower it
         stepping.hydro_timesteps(self.dim, p.h, self.cs, self.mu_max, r["v"], p.e, r["e"], p.rho,
                                  r["rho"], ph.av_alpha, ph.av_beta, ph.courant, self.e_floor,
-                                 p.driven, self.dt_min, self.dt_crit)
+                                 p.driven, self.dt_min, self.dt_crit, self.rho_floor)
         if self.porous:
             pt = self.pt
             distention_rates(p.mat, pt.evolution, pt.alpha_0, pt.crush_kind, pt.crush_rows, pt.tab_start,
@@ -432,6 +435,9 @@ class Simulation:
                 stepping.clamp_each(p.h, self.ph.h_min, self.h_cap)
             else:
                 stepping.clamp_array(p.h, self.ph.h_min, self.h_max)
+        if self.rho_floor > 0.0 and not self.summation:
+            # debris expanded past the floor keeps the floor density (physics.md section 7's X_min for rho)
+            stepping.clamp_array(p.rho, self.rho_floor, np.inf)
         if self.box.any():
             stepping.wrap_periodic(p.x, self.box)
         if p.driven is not None:

@@ -59,13 +59,15 @@ def limit_dt(dt_min, dt_crit, i, value, crit):
 
 @njit(cache=True, parallel=True)
 def hydro_timesteps(dim, h, cs, mu_max, dv, e, de, rho, drho, av_alpha, av_beta,
-                    courant, e_floor, driven, dt_min, dt_crit):
+                    courant, e_floor, driven, dt_min, dt_crit, rho_floor=0.0):
     """Per-particle dt limits (s) of physics.md section 7: the first criteria of a rate
     evaluation, so they set dt_min (and dt_crit, the limiting criterion's index into
     CRITERIA); the strength, damage and distention kernels then lower it.
 
     Courant: C h / (c + 1.2 (alpha_AV c + beta_AV mu_max)); force:
-    C sqrt(h/|a|); energy and density: C (|X| + X_floor)/|dX/dt|.
+    C sqrt(h/|a|); energy and density: C (|X| + X_floor)/|dX/dt| (rho_floor, kg/m^3, is
+    the density's X_min: without it an isolated, expanding particle whose density falls
+    towards zero stops the run).
     Prescribed-velocity particles do not limit the force criterion.
     """
     n = h.shape[0]
@@ -81,7 +83,7 @@ def hydro_timesteps(dim, h, cs, mu_max, dv, e, de, rho, drho, av_alpha, av_beta,
         if de[i] != 0.0:
             limit_dt(dt_min, dt_crit, i, courant * (abs(e[i]) + e_floor) / abs(de[i]), CRIT_ENERGY)
         if drho[i] != 0.0:
-            limit_dt(dt_min, dt_crit, i, courant * rho[i] / abs(drho[i]), CRIT_DENSITY)
+            limit_dt(dt_min, dt_crit, i, courant * (rho[i] + rho_floor) / abs(drho[i]), CRIT_DENSITY)
 
 
 MIN_CHUNKS = 64
