@@ -21,6 +21,8 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
+from .engine.boundary_defaults import DEFAULT_LAYERS, DEFAULT_STRENGTH
+
 
 #: impact speeds above this are rejected (m/s): beyond the range the Tillotson sets are fitted to
 MAX_IMPACT_SPEED = 1.0e5
@@ -65,9 +67,9 @@ SCHEMA = {
         "boundary": Key(str, None, "-", "outer boundary (all but the free top surface): 'absorbing' (a damping "
                         "layer lets outgoing waves leave; default for half-sphere and box) or 'free' (default "
                         "for a sphere)", ("absorbing", "free")),
-        "absorbing_layers": Key(float, 8.0, "-", "absorbing layer thickness in particle spacings at the boundary",
+        "absorbing_layers": Key(float, DEFAULT_LAYERS, "-", "absorbing layer thickness in particle spacings at the boundary",
                                 check="positive"),
-        "absorbing_strength": Key(float, 3.0, "-", "absorbing layer drag sigma_max = strength c_l / thickness",
+        "absorbing_strength": Key(float, DEFAULT_STRENGTH, "-", "absorbing layer drag sigma_max = strength c_l / thickness",
                                   check="positive"),
     },
     "projectile": {

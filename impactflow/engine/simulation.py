@@ -29,6 +29,10 @@ from .porous import PorosityTable, distention_rates, project_distention
 from .solid import artificial_stress, momentum_stress_scale, solid_project, solid_rates
 
 
+#: largest sigma_max dt of the absorbing layer's explicit drag (engine.boundary)
+DAMPING_DT_FRACTION = 0.5
+
+
 class SimulationError(RuntimeError):
     """A run that cannot go on; the message names step, particle, field and criterion."""
 
@@ -164,6 +168,8 @@ class Simulation:
             if not np.any(damping > 0):
                 damping = None
         self.damping = damping
+        # the drag is explicit: stable while sigma dt < 1; keep sigma_max dt <= DAMPING_DT_FRACTION
+        self.dt_damping = DAMPING_DT_FRACTION / float(damping.max()) if damping is not None else np.inf
         # momentum (kg m/s) and kinetic energy (J) the absorbing layer has taken out, and their rates
         self.absorbed_momentum = np.zeros(particles.dim)
         self.absorbed_energy = 0.0
@@ -395,6 +401,8 @@ class Simulation:
             self._have_rates = True
         t_a = time.perf_counter()
         dt, crit, part = self._next_dt()
+        if dt > self.dt_damping:
+            dt, crit, part = self.dt_damping, "damping", int(np.argmax(self.damping))
         if dt > dt_max:
             dt, crit = dt_max, "output"
         if not (dt > self.ph.dt_min) or not np.isfinite(dt):

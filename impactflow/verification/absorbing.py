@@ -309,8 +309,8 @@ def run_graded(params):
     if params["figure"]:
         _figure(params["figure"], f"graded-zone: ratio {ratio:g} up to {coarse:g} s_f, shape={params['shape']}, "
                 f"W = {params['resolution']} s_f, av_alpha {params['av_alpha']:g}\nreflection {refl:.3g} "
-                f"(far layer's echo {end_refl:.3g}), energy error {errors['energy_error']:.2g}", rec, c_l, c_l * params["amplitude"], (inner, x_end),
-                (start, window))
+                f"(far layer's echo {end_refl:.3g}), energy error {errors['energy_error']:.2g}",
+                rec, c_l, c_l * params["amplitude"], (inner, x_end), (start, window))
     r = finish("graded-zone", sim, params, errors, extra,
                f"ratio={ratio:g} coarse={coarse:g} shape={params['shape']} W={params['resolution']}s_f "
                f"av_alpha={params['av_alpha']:g} end_reflection={end_refl:.3g} ")

@@ -64,7 +64,7 @@ CASES = {
                                target__n1=12.0, target__n2=3.0),
     "tiny_particles": _scene(target__radius=2e-3, projectile__radius=2e-4, projectile__velocity=1000.0,
                              resolution__spacing=2e-4, run__end_time=4e-7, run__output_every=4e-7),
-    "single_particle_projectile": _scene(projectile__radius=0.03),
+    "single_particle_projectile": _scene(projectile__radius=0.03, resolution__single_particle_projectile=True),
 }
 
 
