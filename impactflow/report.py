@@ -79,9 +79,9 @@ def make_report(source, outdir=None):
         ax.set_ylabel("beta (momentum transfer)")
         ax.set_title("beta versus distention")
         if "beta_error" not in ds:
-            ax.text(0.02, 0.02, "UNCONVERGED: one resolution, no error estimate\n"
+            ax.text(0.5, 0.98, "UNCONVERGED: one resolution, no error estimate\n"
                     "(sweep resolution.projectile_cppr for one)", transform=ax.transAxes, fontsize=8,
-                    color="tab:red", va="bottom")
+                    color="tab:red", va="top", ha="center", bbox=dict(facecolor="white", alpha=0.8, lw=0))
         ax.legend(fontsize=7)
         figs.append(("beta versus distention", save(fig, "beta_vs_distention.png")))
         fig, ax = plt.subplots(figsize=(5.5, 4))
