@@ -19,9 +19,16 @@ def main(nc, png):
     for values in itertools.product(*[ds[d].values for d in others]):
         sel = dict(zip(others, values))
         label = ", ".join(f"{k} = {v:g} {ds[k].attrs.get('units', '')}" for k, v in sel.items())
-        ax.plot(ds["alpha0"], ds["beta"].sel(sel), "o-", label=label or None)
+        err = None
+        if "beta_error" in ds:
+            err = ds["beta_error"].sel({k: v for k, v in sel.items() if k in ds["beta_error"].dims})
+        ax.errorbar(ds["alpha0"], ds["beta"].sel(sel), yerr=err, fmt="o-", capsize=3, label=label or None)
     ax.set_xlabel("initial distention alpha_0")
     ax.set_ylabel("momentum transfer beta")
+    if "beta_error" not in ds:
+        ax.set_title("UNCONVERGED: one resolution, no error estimate", color="tab:red", fontsize=9)
+    else:
+        ax.set_title("error bars: beta_error of the finest level", fontsize=9)
     if others:
         ax.legend(fontsize=8)
     fig.savefig(png, dpi=120, bbox_inches="tight")

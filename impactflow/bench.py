@@ -206,7 +206,9 @@ def run_suite(neighbours=60, sizes=SUITE_SIZES, physics=SUITE_PHYSICS, echo=prin
 
 CAMPAIGN_BENCH = """# impactflow bench --campaign: short 3-D impacts (the quickstart scene cut to {end_time} s),
 # a 4 x 4 grid over distention and speed: two kernel variants (solid at alpha_0 = 1,
-# porous solid at alpha_0 > 1), one thread per job.
+# porous solid at alpha_0 > 1), one thread per job.  A throughput benchmark: the projectile stays
+# one particle (explicitly allowed) so that its figures compare with earlier runs; it is not a
+# resolved impact.
 [scene.target]
 shape = "half-sphere"
 radius = 15.0
@@ -221,6 +223,7 @@ angle = 90.0
 impact_point = [0.0, 0.0]
 [scene.resolution]
 target_particles = {particles}
+single_particle_projectile = true
 [scene.run]
 dimension = 3
 end_time = {end_time}
