@@ -38,7 +38,8 @@ import numpy as np
 from .scene import SCHEMA, SceneError, _suggest, load_scene, read_toml
 
 #: scene keys that do not change a job's physics (excluded from its id)
-COSMETIC_KEYS = {("run", "snapshot_every"), ("run", "snapshot_stride"), ("run", "max_wall_s")}
+COSMETIC_KEYS = {("run", "snapshot_every"), ("run", "snapshot_stride"), ("run", "max_wall_s"),
+                 ("resolution", "max_particles"), ("resolution", "single_particle_projectile")}
 #: sweep-key aliases and the dimension names campaign.nc uses for them
 ALIASES = {"resolution": ("resolution", "target_particles"), "projectile_cppr": ("resolution", "projectile_cppr"),
            "alpha0": ("target", "alpha0"),
@@ -166,6 +167,16 @@ def load_campaign(path, output=None):
     names = [a[0] for a in axes + zip_axes]
     if len(set(names)) != len(names):
         raise CampaignError(f"{where}: a key is swept twice: {names}")
+    keys = [a[1] for a in axes + zip_axes]
+    if ("resolution", "target_particles") in keys and (base["resolution"]["projectile_cppr"] > 0
+                                                       or base["resolution"]["spacing"] > 0):
+        raise CampaignError(f"{where}: sweep.resolution sets resolution.target_particles, which this scene "
+                            f"ignores (it sets resolution.projectile_cppr or resolution.spacing); sweep "
+                            f"projectile_cppr instead")
+    res_axes = [n for n, k in zip(names, keys) if k in (("resolution", "target_particles"),
+                                                       ("resolution", "projectile_cppr"))]
+    if len(res_axes) > 1:
+        raise CampaignError(f"{where}: sweep at most one resolution axis (got {', '.join(res_axes)})")
     execution = dict(workers=2, threads_per_job=1, scheduler="", max_tries=2)
     for k, v in data.get("execution", {}).items():
         if k not in EXECUTION_KEYS:

@@ -33,6 +33,7 @@ from numba import njit
 __all__ = [
     "FlawTable",
     "seed_flaws",
+    "seed_flaws_by_volume",
     "young_modulus",
     "max_eigenvalue_sym",
     "max_principal_stress",
@@ -128,6 +129,38 @@ def seed_flaws(n_particles, volume, k, m, seed, n_flaws=None):
     flaw_start = np.zeros(n + 1, dtype=np.int64)
     np.cumsum(n_per, out=flaw_start[1:])
     return FlawTable(flaw_start, flaw_eps, n_per)
+
+
+def seed_flaws_by_volume(volumes, k, m, seed, flaws_per_particle=None):
+    """Weibull flaws for particles of unequal volumes (graded resolution).
+
+    The flaws of a Weibull population n(eps) = k eps^m per unit volume that fall
+    in a particle of volume v_i form a Poisson process in k v_i eps^m (the same
+    statistics as `seed_flaws`'s random assignment of one population over equal
+    particles, Benz & Asphaug 1995): particle i gets thresholds
+    eps_ij = (u_ij / (k v_i))^(1/m) with u_i1 < u_i2 < ... the arrival times of a
+    unit-rate Poisson process (cumulative sums of unit exponentials).  So a small
+    particle's weakest flaw is as weak as its own volume implies, whatever the
+    other particles' volumes (a random assignment over the whole material would
+    give a fine particle the mean particle's weakest flaw).  Every particle gets
+    flaws_per_particle flaws (default max(1, round(ln N)), the mean of `seed_flaws`).
+
+    volumes : (N,) m^3 > 0; k : m^-3; m : -; seed : RNG seed.  Returns a FlawTable.
+    """
+    v = np.asarray(volumes, np.float64)
+    n = v.size
+    if n < 1 or not np.all(v > 0.0) or not np.all(np.isfinite(v)):
+        raise ValueError("volumes must be positive and finite, one per particle")
+    if not (k > 0.0 and np.isfinite(k)) or not (m > 0.0 and np.isfinite(m)):
+        raise ValueError(f"Weibull k and m must be positive and finite, got {k!r}, {m!r}")
+    nf = int(flaws_per_particle) if flaws_per_particle is not None else max(1, int(round(np.log(n))))
+    rng = np.random.default_rng(seed)
+    u = np.cumsum(rng.exponential(size=(n, nf)), axis=1)
+    eps = np.exp((np.log(u) - np.log(k) - np.log(v)[:, None]) / m)
+    n_per = np.full(n, nf, np.int64)
+    flaw_start = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(n_per, out=flaw_start[1:])
+    return FlawTable(flaw_start, np.ascontiguousarray(eps.reshape(-1)), n_per)
 
 
 @njit(cache=True)

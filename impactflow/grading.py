@@ -25,24 +25,41 @@ import numpy as np
 def shell_spacings(r_inner, r_outer, s_first, ratio, s_max=math.inf):
     """(edges, spacings): shell k spans [edges[k], edges[k+1]] with thickness = spacing = spacings[k].
 
-    Spacings start at s_first * ratio and grow by `ratio` per shell up to s_max;
-    the whole sequence is scaled by one factor so that the last edge is r_outer.
+    Spacings are s_first * ratio^k (k = 1, 2, ...) up to s_max, exactly geometric from the core
+    outward; the remainder that makes the last edge land on r_outer is spread over the outer half
+    of the shells (their thicknesses scaled by one factor, between 1/ratio and ratio), so the fine
+    end of the grading is the same at every resolution.
     """
     if not ratio > 1.0:
         raise ValueError(f"grading ratio must be > 1 (got {ratio})")
     if not r_outer > r_inner >= 0.0:
         raise ValueError(f"shells need r_outer > r_inner >= 0 (got {r_inner}, {r_outer})")
+    L = r_outer - r_inner
     sp = []
     s, total = s_first, 0.0
     while True:
         s = min(s * ratio, s_max)
-        if total + 0.5 * s >= r_outer - r_inner and sp:
+        if total + s > L:
             break
         sp.append(s)
         total += s
-        if total >= r_outer - r_inner:
-            break
-    sp = np.array(sp) * ((r_outer - r_inner) / total)
+    gap = L - total  # 0 <= gap < next spacing
+    if not sp:
+        sp = [L]
+    elif gap > 0.0:
+        if gap > 0.5 * s:  # a last, thinner shell; else stretch the outer half
+            k = max(1, len(sp) // 2)
+            outer = float(np.sum(sp[-k:]))
+            factor = (outer + gap) / outer
+            if factor > ratio and len(sp) > k:
+                sp.append(gap)
+            else:
+                sp[-k:] = [x * factor for x in sp[-k:]]
+        else:
+            k = max(1, len(sp) // 2)
+            outer = float(np.sum(sp[-k:]))
+            sp[-k:] = [x * (outer + gap) / outer for x in sp[-k:]]
+    sp = np.array(sp, float)
     edges = r_inner + np.concatenate([[0.0], np.cumsum(sp)])
     edges[-1] = r_outer
     return edges, sp

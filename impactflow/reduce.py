@@ -40,7 +40,7 @@ FINAL_VARIABLES = {
     "mass_error": ("1", "relative error of the total mass"),
     "momentum_error": ("1", "relative error of the total momentum"),
     "energy_error": ("1", "relative error of the total energy"),
-    "spacing": ("m", "the target's particle spacing at the impact point"),
+    "impact_spacing": ("m", "the target's particle spacing at the impact point"),
 }
 
 
@@ -100,7 +100,7 @@ def reduce_campaign(camp, write=True):
             continue
         with xr.open_dataset(d / "summary.nc") as s:
             for k in FINAL_VARIABLES:
-                if k == "spacing":
+                if k == "impact_spacing":
                     finals[k][i] = float(s.attrs.get("spacing", np.nan))
                 elif k in s:
                     finals[k][i] = float(s[k].values[-1])

@@ -65,23 +65,29 @@ def make_report(source, outdir=None):
         others = _series_dims(ds, "alpha0")
         fig, ax = plt.subplots(figsize=(5.5, 4))
         rdims = [d for d in ("resolution", "projectile_cppr") if d in others]
-        if rdims and "beta_extrapolated" in ds:
+        if rdims and "beta_error" in ds:
+            # the finest level with its error estimate, and the extrapolation where an order was observed
+            finest = {rdims[0]: ds[rdims[0]].values.max()}
             for sel in _combos(ds, [d for d in others if d not in rdims]):
-                y = ds["beta_extrapolated"].sel(sel)
-                ax.errorbar(ds["alpha0"], y, yerr=ds["beta_error"].sel(sel), fmt="s--", capsize=3,
+                ax.errorbar(ds["alpha0"], ds["beta"].sel({**sel, **finest}), yerr=ds["beta_error"].sel(sel),
+                            fmt="o-", capsize=3, label=f"finest level, {_label(sel)}")
+                if np.isfinite(ds["beta_extrapolated"].sel(sel)).any():
+                    ax.plot(ds["alpha0"], ds["beta_extrapolated"].sel(sel), "s--",
                             label="extrapolated " + _label(sel))
-        for sel in _combos(ds, others):
-            y = ds["beta"].sel(sel)
-            yerr = ds["beta_error"].sel({k: v for k, v in sel.items() if k not in rdims}) \
-                if "beta_error" in ds and not rdims else None
-            ax.errorbar(ds["alpha0"], y, yerr=yerr, fmt="o-", capsize=3, label=_label(sel))
+        else:
+            for sel in _combos(ds, others):
+                ax.plot(ds["alpha0"], ds["beta"].sel(sel), "o-", label=_label(sel))
+        unconverged = "beta_error" not in ds or not np.all(np.isfinite(ds["beta_order"].values))
+        if unconverged:
+            why = ("one resolution, no error estimate (sweep resolution.projectile_cppr for one)"
+                   if "beta_error" not in ds else "no observed order at some points (levels not monotone): "
+                   "error bars are the last difference")
+            ax.text(0.5, 0.98, "UNCONVERGED: " + why, transform=ax.transAxes, fontsize=7, wrap=True,
+                    color="tab:red", va="top", ha="center", bbox=dict(facecolor="white", alpha=0.8, lw=0))
         ax.set_xlabel("initial distention alpha_0")
         ax.set_ylabel("beta (momentum transfer)")
         ax.set_title("beta versus distention")
-        if "beta_error" not in ds:
-            ax.text(0.5, 0.98, "UNCONVERGED: one resolution, no error estimate\n"
-                    "(sweep resolution.projectile_cppr for one)", transform=ax.transAxes, fontsize=8,
-                    color="tab:red", va="top", ha="center", bbox=dict(facecolor="white", alpha=0.8, lw=0))
+
         ax.legend(fontsize=7)
         figs.append(("beta versus distention", save(fig, "beta_vs_distention.png")))
         fig, ax = plt.subplots(figsize=(5.5, 4))
@@ -115,7 +121,8 @@ def make_report(source, outdir=None):
         fig, ax = plt.subplots(figsize=(5.5, 4))
         for sel in _combos(ds, others):
             sub = ds.sel(sel)
-            line = ax.plot(sub["spacing"], sub["beta"], "o-", label=_label(sel))[0]
+            xs = sub["impact_spacing"] if "impact_spacing" in sub else 1.0 / sub[rdim]
+            line = ax.plot(xs, sub["beta"], "o-", label=_label(sel))[0]
             if "beta_extrapolated" in ds and np.isfinite(float(sub["beta_extrapolated"])):
                 ax.errorbar([0.0], [float(sub["beta_extrapolated"])], yerr=[float(sub["beta_error"])], fmt="*",
                             color=line.get_color(), capsize=3)

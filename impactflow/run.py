@@ -37,7 +37,7 @@ from . import __version__
 from . import diagnostics as dg
 from .engine.particles import Particles
 from .engine.simulation import RunStats, Simulation
-from .io.particles import clean_attrs, particles_dataset, write_netcdf
+from .io.particles import AXES, clean_attrs, particles_dataset, write_netcdf
 from .scene_setup import PROJECTILE, TARGET, build
 
 SUMMARY_VARIABLES = {
@@ -152,7 +152,7 @@ class Recorder:
         """Every crossing of the ejecta detection surface: which particle, when, its mass, position, velocity."""
         det = self.detector
         dim = det.velocity.shape[1]
-        axes = {1: ["z"], 2: ["x", "z"], 3: ["x", "y", "z"]}[dim]
+        axes = AXES[:dim]  # the snapshots' names (2-D: x and y, y the vertical)
         speed = np.sqrt(np.sum(det.velocity ** 2, axis=1))
         dv = {"particle": ("crossing", det.index, {"long_name": "particle index"}),
               "time": ("crossing", det.time, {"units": "s", "long_name": "time of crossing"}),

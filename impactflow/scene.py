@@ -352,6 +352,12 @@ def _validate_semantics(where, s, base_dir):
     if run["ejecta_height"] is not None and run["ejecta_height"] > size:
         raise SceneError(f"{where}: run.ejecta_height = {run['ejecta_height']:g} m is above the target's size "
                          f"({size:g} m); it must be in (0, {size:g}] m above the surface")
+    if 0 < res["projectile_cppr"] < 1:
+        raise SceneError(f"{where}: resolution.projectile_cppr = {res['projectile_cppr']:g} must be >= 1 particle "
+                         f"per projectile radius (or 0 for the uniform spacing / target_particles set-up)")
+    if res["projectile_cppr"] > 0 and s["physics"]["artificial_stress"] > 0 and t["shape"] == "half-sphere":
+        raise SceneError(f"{where}: physics.artificial_stress needs one particle spacing, but "
+                         f"resolution.projectile_cppr grades the target; use a uniform set-up (projectile_cppr = 0)")
     if res["projectile_cppr"] > 0:
         dxf = r_p_eff / res["projectile_cppr"]
         if t["shape"] == "half-sphere":

@@ -351,7 +351,7 @@ def build(s):
                       particle_spacing=dx, gradient_correction=ph["gradient_correction"], seed=run["seed"],
                       max_wall_s=run["max_wall_s"] if run["max_wall_s"] > 0 else np.inf,
                       dt_min=1e-12 * run["end_time"], h_max=4.0 * max(float(h.max()), h_p),
-                      rho_floor_fraction=RHO_FLOOR_FRACTION, **flags)
+                      rho_floor=RHO_FLOOR_FRACTION * float(rho.min()), **flags)
     return SceneSetup(p, [target, proj], physics, reasons, dx, dxp, M_eff, r_p, v_imp, impact, d,
                       boundary=boundary, damping=damping, ejecta_height=H, ejecta_shape=shape_e,
                       ejecta_centre=c_e, ejecta_radius=R_e, coarse_spacing=float(sp_t.max()) if n_t else dx,

@@ -48,6 +48,7 @@ def tiny(**over):
                                                                            "beyond the target"]),
     ({"resolution__projectile_cppr": 2.0, "resolution__grading_ratio": 1.0}, ["resolution.grading_ratio", "> 1"]),
     ({"resolution__grading_ratio": 0.9}, ["resolution.grading_ratio", "> 1"]),
+    ({"resolution__projectile_cppr": 0.5}, ["resolution.projectile_cppr", ">= 1"]),
     ({"resolution__spacing": 0.3}, ["single particle", "resolution.projectile_cppr"]),
     ({"target__boundary": "sticky"}, ["target.boundary", "absorbing, free"]),
     ({"target__shape": "sphere", "target__boundary": "absorbing"}, ["target.boundary", "sphere"]),

@@ -81,8 +81,8 @@ class Physics:
     artificial_stress_n: float = 4.0
     particle_spacing: float = 0.0
     seed: int = 1
-    # X_min of the density dt criterion, as a fraction of the smallest initial density (0: none)
-    rho_floor_fraction: float = 0.0
+    # X_min of the density dt criterion and the lowest density kept (kg/m^3; 0: none)
+    rho_floor: float = 0.0
 
     def active(self):
         """Human-readable list of what runs and what is left out."""
@@ -215,7 +215,7 @@ class Simulation:
             self.e_floor = 1e-2 * max(vmax2 + float((c0 ** 2).max()), 1e-30)
         else:
             self.e_floor = physics.e_floor
-        self.rho_floor = physics.rho_floor_fraction * float(particles.rho.min()) if n else 0.0
+        self.rho_floor = float(physics.rho_floor)
         self._have_rates = False
         if physics.density not in ("continuity", "summation"):
             raise ValueError(f"physics.density must be 'continuity' or 'summation' (got {physics.density!r})")
@@ -268,8 +268,13 @@ class Simulation:
             sel = np.nonzero(p.mat == k)[0]
             if sel.size == 0 or not getattr(mat, "has_fracture", False):
                 continue
-            volume = float(np.sum(p.m[sel] / p.rho[sel]))
-            table = fracture.seed_flaws(sel.size, volume, mat.weibull_k, mat.weibull_m, seed + k)
+            vols = p.m[sel] / p.rho[sel]
+            volume = float(np.sum(vols))
+            if np.ptp(vols) > 1e-9 * float(np.mean(vols)):
+                # unequal particles (graded resolution): each draws from its own volume
+                table = fracture.seed_flaws_by_volume(vols, mat.weibull_k, mat.weibull_m, seed + k)
+            else:
+                table = fracture.seed_flaws(sel.size, volume, mat.weibull_k, mat.weibull_m, seed + k)
             n_flaws[sel] = table.n_flaws_per_particle
             tables.append((sel, table))
         flaw_start = np.zeros(n + 1, np.int64)

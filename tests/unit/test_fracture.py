@@ -314,3 +314,21 @@ def test_damage_timestep():
     assert damage_timestep(0.2, 1500.0, 0.3, 0.1) == pytest.approx(6.0e-5, rel=1e-14)
     assert damage_timestep(0.2, -1500.0, 0.3, 0.1) == pytest.approx(6.0e-5, rel=1e-14)
     assert damage_timestep(0.2, 0.0, 0.3, 0.1) == np.inf
+
+
+def test_flaws_by_volume_follow_each_particle_volume():
+    """Weakest flaw of a Poisson-Weibull population in volume v: E[eps_1] = (k v)^(-1/m) Gamma(1 + 1/m)."""
+    import math
+    from impactflow.fracture import seed_flaws_by_volume
+    k, m = 1.0e20, 6.0
+    v = np.concatenate([np.full(4000, 1e-6), np.full(4000, 8e-6)])
+    t = seed_flaws_by_volume(v, k, m, seed=5, flaws_per_particle=4)
+    assert t.flaw_start[-1] == 4 * v.size and np.all(t.n_flaws_per_particle == 4)
+    first = t.flaw_eps[t.flaw_start[:-1]]
+    for vol, sel in ((1e-6, slice(0, 4000)), (8e-6, slice(4000, None))):
+        expect = (k * vol) ** (-1.0 / m) * math.gamma(1.0 + 1.0 / m)
+        assert np.mean(first[sel]) == pytest.approx(expect, rel=0.02)
+    # thresholds ascend within each particle; the larger particles are weaker by 8^(1/6) = 1.414
+    eps = t.flaw_eps.reshape(-1, 4)
+    assert np.all(np.diff(eps, axis=1) > 0)
+    assert np.mean(first[:4000]) / np.mean(first[4000:]) == pytest.approx(8.0 ** (1.0 / 6.0), rel=0.03)

@@ -12,8 +12,10 @@ def test_shells_end_on_the_radius_and_grow_by_the_ratio():
     assert edges[0] == 1.0 and edges[-1] == 15.0
     assert np.allclose(np.diff(edges), sp)
     growth = sp[1:] / sp[:-1]
-    assert np.allclose(growth, 1.1)
-    assert 0.8 < sp[0] / 0.1 / 1.1 < 1.25  # first shell ~ ratio x the fine spacing (one rescale factor)
+    half = len(sp) // 2
+    assert np.allclose(growth[:half - 1], 1.1)          # exactly geometric from the core outward
+    assert sp[0] == pytest.approx(0.1 * 1.1)
+    assert growth.min() > 0.99 and growth.max() < 1.1 * 1.1  # the remainder stretches the outer half only
 
 
 def test_shell_spacing_is_capped():
