@@ -66,9 +66,12 @@ def test_uniform_pressure_error_of_the_graded_shells_is_bounded():
         r = np.sqrt(np.sum(x ** 2, axis=1))
         inner = (r < R - 3 * h) & (x[:, -1] < -3 * h) & (r > 3 * h)  # away from every surface
         scale = P / (rho * sp)           # the force scale of one spacing's pressure jump
-        e0 = a[inner] / scale[inner]
+        e0 = a / scale
         shells = inner & (r > rc + 2 * s)
-        print(f"{dim}-D graded shells: uniform-pressure error |a| rho s / P median {np.median(a[shells] / scale[shells]):.3g}, "
-              f"95th percentile {np.percentile(a[shells] / scale[shells], 95):.3g}, core max "
-              f"{np.max((a / scale)[inner & (r < rc - 2 * s)]):.3g}")
-        assert np.percentile(e0, 95) < 0.05   # measured 0.016 (2-D), 0.023 (3-D)
+        junction = inner & (r > rc - 2 * s) & (r <= rc + 2 * s)
+        core = inner & (r <= rc - 2 * s)
+        print(f"{dim}-D graded set-up: uniform-pressure error |a| rho s / P, 95th percentile: shells "
+              f"{np.percentile(e0[shells], 95):.3g} (median {np.median(e0[shells]):.3g}), core-shell junction "
+              f"{np.percentile(e0[junction], 95):.3g}, cubic core {np.max(e0[core]):.3g} (max)")
+        assert np.percentile(e0[shells], 95) < 0.05   # measured 0.024 (2-D), 0.023 (3-D)
+        assert np.percentile(e0[junction], 95) < 0.3  # the jagged edge of the cubic core: measured 0.14-0.17
