@@ -128,7 +128,7 @@ def make_report(source, outdir=None):
                             color=line.get_color(), capsize=3)
         ax.set_xlabel("target spacing at the impact point (m)")
         ax.set_ylabel("beta")
-        ax.set_xlim(left=0.0)
+        ax.set_xlim(left=-0.05 * float(np.nanmax(ds["impact_spacing"])) if "impact_spacing" in ds else None)
         ax.set_title("beta against spacing (star: Richardson extrapolation)")
         ax.legend(fontsize=7)
         figs.append(("beta against spacing", save(fig, "beta_vs_spacing.png")))
