@@ -336,8 +336,7 @@ def _validate_semantics(where, s, base_dir):
         raise SceneError(f"{where}: projectile.impact_point = {pr['impact_point']} is off the target's top "
                          f"surface (|x| < {half[0]:g} m)")
     if pr["start_height"] is not None:
-        rho_p = pr["density"] or mats.get(pr["material"]).rho0
-        r_p = pr["radius"] if pr["radius"] is not None else (3.0 * pr["mass"] / (4.0 * math.pi * rho_p)) ** (1 / 3)
+        r_p = _projectile_radius(pr, mats)
         if pr["start_height"] <= r_p:
             raise SceneError(f"{where}: projectile.start_height = {pr['start_height']} m: the projectile "
                              f"(radius {r_p:.4g} m) would start inside the target; it must exceed the radius")

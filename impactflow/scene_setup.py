@@ -325,11 +325,8 @@ def build(s):
                        f"{t['absorbing_strength']:g} c_l / thickness (c_l = {c_l:.4g} m/s), "
                        f"{int(np.sum(damping > 0))} particles in it")
     else:
-        reach = {"half-sphere": t["radius"] - float(np.linalg.norm(impact)),
-                 "sphere": 2.0 * t["radius"]}.get(t["shape"])
-        if reach is None:
-            size = np.asarray(t["size"], float)
-            reach = min([0.5 * size[k] - abs(impact[k]) for k in range(dim - 1)] + [size[-1]])
+        # the nearest boundary other than the top surface (a sphere: its far side)
+        reach = 2.0 * t["radius"] if t["shape"] == "sphere" else float(boundary_distance(t, dim, impact[None])[0])
         t_back = 2.0 * reach / c_l
         reasons.append(f"free outer boundary: the first reflection returns to the impact point after about "
                        f"{t_back:.4g} s (2 x {reach:.4g} m / c_l = {c_l:.4g} m/s)")

@@ -218,6 +218,24 @@ def _figure(path, title, rec, c_l, v_scale, layer, window=None):
     plt.close(fig)
 
 
+def _reflection(rec, window):
+    """(incident amplitude, reflected amplitude, reflection, energy series) at the probe: the
+    largest right-running v overall, the largest left-running v where `window(t)` is True."""
+    t, vR, vL, E = rec.arrays()
+    v_inc = float(vR.max())
+    v_ref = float(vL[window(t)].max())
+    return v_inc, v_ref, v_ref / v_inc, t, vL, E
+
+
+def _result(name, sim, params, rec, c_l, errors, extra, title, layer, window, summary):
+    """The figure (when asked for) and the VerificationResult of a pulse problem."""
+    if params["figure"]:
+        _figure(params["figure"], title, rec, c_l, c_l * params["amplitude"], layer, window)
+    r = finish(name, sim, params, errors, extra, summary)
+    r.extra.update(extra)
+    return r
+
+
 def _check(params):
     if not params["layers"] > 0 or not params["strength"] >= 0:
         raise VerificationError("layers must be > 0 and strength >= 0")
@@ -249,25 +267,18 @@ def run_absorbing(params):
     rec = _Probe(sim, c_l, probe, [0.0, (_INNER - xc - 1.0) / c_l, (x_end - xc) / c_l,
                                    (x_end - xc + 2.0) / c_l, t_end])
     _run_serial(sim, t_end, rec, dx / c_l)
-    t, vR, vL, E = rec.arrays()
-    v_inc = float(vR.max())
-    after = t >= t_first
-    v_ref = float(vL[after].max())
-    refl = v_ref / v_inc
+    v_inc, v_ref, refl, t, vL, E = _reflection(rec, lambda t: t >= t_first)
     errors = dict(reflection=refl, energy_error=_energy_error(E))
     extra = dict(incident_amplitude=v_inc, reflected_amplitude=v_ref, c_l=c_l, layer_thickness=L,
                  sigma_max=sigma_max if sigma is not None else 0.0, absorbed_energy=sim.absorbed_energy,
-                 initial_energy=float(E[0]), left_running_before=float(vL[~after].max()) / v_inc)
-    if params["figure"]:
-        _figure(params["figure"], f"absorbing-boundary: boundary={boundary}, shape={params['shape']}, W = "
-                f"{params['resolution']} dx, layer {params['layers']:g} dx, strength {params['strength']:g}, "
-                f"av_alpha {params['av_alpha']:g}\nreflection {refl:.3g}, energy error {errors['energy_error']:.2g}",
-                rec, c_l, c_l * params["amplitude"], (_INNER, x_end), (t_first, t_end))
-    r = finish("absorbing-boundary", sim, params, errors, extra,
-               f"boundary={boundary} shape={params['shape']} W={params['resolution']}dx "
-               f"layers={params['layers']:g} strength={params['strength']:g} av_alpha={params['av_alpha']:g} ")
-    r.extra.update(extra)
-    return r
+                 initial_energy=float(E[0]), left_running_before=float(vL[t < t_first].max()) / v_inc)
+    return _result("absorbing-boundary", sim, params, rec, c_l, errors, extra,
+                   f"absorbing-boundary: boundary={boundary}, shape={params['shape']}, W = "
+                   f"{params['resolution']} dx, layer {params['layers']:g} dx, strength {params['strength']:g}, "
+                   f"av_alpha {params['av_alpha']:g}\nreflection {refl:.3g}, energy error {errors['energy_error']:.2g}",
+                   (_INNER, x_end), (t_first, t_end),
+                   f"boundary={boundary} shape={params['shape']} W={params['resolution']}dx "
+                   f"layers={params['layers']:g} strength={params['strength']:g} av_alpha={params['av_alpha']:g} ")
 
 
 @register("graded-zone",
@@ -296,23 +307,16 @@ def run_graded(params):
     t_end = window + (_PULSE[1] - _PULSE[0] + _PROBE[1] - _PROBE[0] + 3.0) / c_l
     rec = _Probe(sim, c_l, probe, [0.0, (_INNER - 5.0) / c_l, (_INNER + grade_len - 5.0) / c_l, window, t_end])
     _run_serial(sim, t_end, rec, s_f / c_l)
-    t, vR, vL, E = rec.arrays()
-    v_inc = float(vR.max())
-    win = (t >= start) & (t < window)
-    v_ref = float(vL[win].max())
-    refl = v_ref / v_inc
+    v_inc, v_ref, refl, t, vL, E = _reflection(rec, lambda t: (t >= start) & (t < window))
     end_refl = float(vL[t >= window].max()) / v_inc
     errors = dict(reflection=refl, energy_error=_energy_error(E))
     extra = dict(incident_amplitude=v_inc, reflected_amplitude=v_ref, end_reflection=end_refl, c_l=c_l,
                  grading_length=grade_len, graded_cells=k, coarse_spacing=s_c, window_start=start, window_end=window,
                  absorbed_energy=sim.absorbed_energy, initial_energy=float(E[0]))
-    if params["figure"]:
-        _figure(params["figure"], f"graded-zone: ratio {ratio:g} up to {coarse:g} s_f, shape={params['shape']}, "
-                f"W = {params['resolution']} s_f, av_alpha {params['av_alpha']:g}\nreflection {refl:.3g} "
-                f"(far layer's echo {end_refl:.3g}), energy error {errors['energy_error']:.2g}",
-                rec, c_l, c_l * params["amplitude"], (inner, x_end), (start, window))
-    r = finish("graded-zone", sim, params, errors, extra,
-               f"ratio={ratio:g} coarse={coarse:g} shape={params['shape']} W={params['resolution']}s_f "
-               f"av_alpha={params['av_alpha']:g} end_reflection={end_refl:.3g} ")
-    r.extra.update(extra)
-    return r
+    return _result("graded-zone", sim, params, rec, c_l, errors, extra,
+                   f"graded-zone: ratio {ratio:g} up to {coarse:g} s_f, shape={params['shape']}, "
+                   f"W = {params['resolution']} s_f, av_alpha {params['av_alpha']:g}\nreflection {refl:.3g} "
+                   f"(far layer's echo {end_refl:.3g}), energy error {errors['energy_error']:.2g}",
+                   (inner, x_end), (start, window),
+                   f"ratio={ratio:g} coarse={coarse:g} shape={params['shape']} W={params['resolution']}s_f "
+                   f"av_alpha={params['av_alpha']:g} end_reflection={end_refl:.3g} ")
