@@ -109,7 +109,8 @@ class MaterialTable:
         nm = len(self.materials)
         self.eos_kind = np.zeros(nm, np.int64)
         self.eos_params = np.zeros((nm, eos_mod.N_EOS_PARAMS))
-        self.clamp_tension = np.zeros(nm, np.int64)
+        # below this (matrix) density a material carries no tension (kg/m^3; engine.stepping.update_eos)
+        self.tension_rho_min = np.full(nm, np.inf)
         self.mu = np.zeros(nm)
         self.K = np.zeros(nm)
         self.Y0 = np.zeros(nm)
@@ -141,7 +142,8 @@ class MaterialTable:
             # fracture parameters (a granular, already damaged solid: nothing else would limit it)
             granular = (getattr(mat, "strength_model", "von_mises") == "collins"
                         and not getattr(mat, "has_fracture", False))
-            self.clamp_tension[k] = 0 if (getattr(mat, "has_strength", False) and not granular) else 1
+            if getattr(mat, "has_strength", False) and not granular:
+                self.tension_rho_min[k] = stepping.TENSION_DENSITY_LIMIT * mat.rho0
 
 
 @dataclass
@@ -344,7 +346,7 @@ class Simulation:
     def _eos(self, p):
         P = np.empty(p.n)
         cs = np.empty(p.n)
-        stepping.update_eos(p.mat, self.mt.eos_kind, self.mt.eos_params, self.mt.clamp_tension,
+        stepping.update_eos(p.mat, self.mt.eos_kind, self.mt.eos_params, self.mt.tension_rho_min,
                             p.rho, p.e, p.alpha, p.D13, P, cs)
         return P, cs
 
@@ -364,7 +366,7 @@ class Simulation:
             if self.summation:
                 summation_density(self.dim, self.kernel, p.x, p.m, p.h, self.box, nbr_start, nbr_idx, p.rho,
                                   self.neighbours.order)
-            stepping.update_eos(p.mat, self.mt.eos_kind, self.mt.eos_params, self.mt.clamp_tension,
+            stepping.update_eos(p.mat, self.mt.eos_kind, self.mt.eos_params, self.mt.tension_rho_min,
                                 p.rho, p.e, p.alpha, p.D13, self.P, self.cs)
             if ph.strength:
                 if self.stress_scale is not None:
@@ -431,7 +433,7 @@ class Simulation:
         if self.summation:
             summation_density(2, self.kernel, ax.x, ax.mu, ax.h, self.box, nbr_start, nbr_idx, ax.rho, order)
             p.rho[:] = ax.rho[:n]
-        stepping.update_eos(p.mat, self.mt.eos_kind, self.mt.eos_params, self.mt.clamp_tension,
+        stepping.update_eos(p.mat, self.mt.eos_kind, self.mt.eos_params, self.mt.tension_rho_min,
                             p.rho, p.e, p.alpha, p.D13, self.P, self.cs)
         scale = None
         if ph.strength and self.stress_scale is not None:
@@ -616,7 +618,7 @@ class Simulation:
         p = self.p
         if self.summation:
             self._summation_density(p)
-        stepping.update_eos(p.mat, self.mt.eos_kind, self.mt.eos_params, self.mt.clamp_tension,
+        stepping.update_eos(p.mat, self.mt.eos_kind, self.mt.eos_params, self.mt.tension_rho_min,
                             p.rho, p.e, p.alpha, p.D13, self.P, self.cs)
 
     def set_summation_density(self):

@@ -16,25 +16,39 @@ N_CRITERIA = len(CRITERIA)
 CRIT_COURANT, CRIT_FORCE, CRIT_ENERGY, CRIT_DENSITY, CRIT_STRESS, CRIT_DAMAGE, CRIT_DISTENTION = range(N_CRITERIA)
 
 
+#: a solid expanded below this fraction of its reference density rho0 carries no tension (P < 0 -> 0).
+#: Melosh (1989, Impact Cratering, App. II) cuts the Tillotson pressure of cold expanded states
+#: below rho/rho0 = 0.8 (the same cut is miluphcuda's per-material ``rho_limit``): there the
+#: rock or metal has come apart.  Without it a solid without fracture (an iron projectile) that
+#: an impact spreads to a few % of rho0 keeps GPa tensions, which the SPH sums amplify by the
+#: density ratio to its neighbours (the RZ quickstart at cppr 2: an iron ring at 47 kg/m^3 and
+#: -1 GPa kicked from 1 to 3.5 km/s in one step).
+TENSION_DENSITY_LIMIT = 0.8
+
+
 @njit(cache=True, parallel=True)
-def update_eos(mat, eos_kind, eos_params, clamp_tension, rho, e, alpha, D13, P, cs):
+def update_eos(mat, eos_kind, eos_params, tension_rho_min, rho, e, alpha, D13, P, cs):
     """P and cs from the material's EOS for every particle.
 
     Porous particles (``alpha`` given) use P = P_s(alpha rho, e)/alpha (eq 3.3)
-    with the matrix sound speed; strengthless materials (clamp_tension[k] = 1)
-    cannot carry tension (P >= 0); with fracture (``D13`` given) tensile
-    pressure is reduced by (1 - D) (Benz & Asphaug 1995).
+    with the matrix sound speed.  No material carries tension where its (matrix)
+    density alpha rho is below tension_rho_min[k] (kg/m^3): +inf for strengthless
+    materials (fluids, P >= 0 always), TENSION_DENSITY_LIMIT rho0 for solids (an
+    expanded solid has come apart: Melosh 1989, App. II).  With fracture (``D13``
+    given) tensile pressure is reduced by (1 - D) (Benz & Asphaug 1995).
     """
     n = rho.shape[0]
     for i in prange(n):
         k = mat[i]
         if alpha is not None:
             a = alpha[i]
-            p, c = eos_mod.pressure_soundspeed(eos_kind[k], eos_params[k], a * rho[i], e[i])
+            rho_s = a * rho[i]
+            p, c = eos_mod.pressure_soundspeed(eos_kind[k], eos_params[k], rho_s, e[i])
             p = p / a
         else:
-            p, c = eos_mod.pressure_soundspeed(eos_kind[k], eos_params[k], rho[i], e[i])
-        if clamp_tension[k] != 0 and p < 0.0:
+            rho_s = rho[i]
+            p, c = eos_mod.pressure_soundspeed(eos_kind[k], eos_params[k], rho_s, e[i])
+        if p < 0.0 and rho_s < tension_rho_min[k]:
             p = 0.0
         if D13 is not None:
             if p < 0.0:

@@ -292,3 +292,44 @@ def test_tillotson_negative_energy_is_evaluated_as_cold():
     for e in (-1e3, -2.4e6, -4.4e6, -1e8):
         P, dPdrho, dPde = eos.evaluate_derivatives(iron, np.array([rho]), np.array([e]))
         assert np.isfinite(P).all() and P[0] == P_cold[0]
+
+
+def _engine_pressure(materials, mat, rho, e, alpha=None, D13=None):
+    from impactflow.engine.simulation import MaterialTable
+    from impactflow.engine.stepping import update_eos
+    mt = MaterialTable(materials)
+    n = rho.size
+    P, cs = np.empty(n), np.empty(n)
+    update_eos(np.asarray(mat, np.int64), mt.eos_kind, mt.eos_params, mt.tension_rho_min, rho, e, alpha, D13, P, cs)
+    return P
+
+
+def test_engine_tension_cut_below_the_density_limit():
+    """A solid carries Tillotson tension down to TENSION_DENSITY_LIMIT rho0 (0.8, Melosh 1989) and
+    none below it; a strengthless material never does.  Hand values: cold iron (e = 0) at
+    eta = 0.85 has P = A mu + B mu^2 = 1.28e11 (-0.15) + 1.05e11 (0.0225) = -1.68375e10 Pa."""
+    from impactflow.engine.stepping import TENSION_DENSITY_LIMIT
+    assert TENSION_DENSITY_LIMIT == 0.8
+    iron = get("iron").with_overrides(yield_stress=6.8e8)
+    fluid = murnaghan(1e10, 4.0, 1000.0)  # no strength: P >= 0
+    rho = np.array([0.85, 0.79, 0.3, 1.1]) * iron.rho0
+    P = _engine_pressure([iron], [0, 0, 0, 0], rho, np.zeros(4))
+    assert P[0] == pytest.approx(-1.68375e10, rel=1e-12)
+    assert P[1] == 0.0 and P[2] == 0.0
+    A, B, mu = 1.28e11, 1.05e11, 0.1
+    assert P[3] == pytest.approx(A * mu + B * mu * mu, rel=1e-12)  # compression untouched
+    Pf = _engine_pressure([fluid], [0], np.array([900.0]), np.zeros(1))
+    assert Pf[0] == 0.0
+
+
+def test_engine_tension_cut_uses_the_matrix_density_of_a_porous_solid():
+    """alpha rho, not rho, is compared with 0.8 rho0: a porous basalt at its initial bulk density
+    rho0/alpha (matrix at rho0 * 0.85) keeps its tension P_s(0.85 rho0)/alpha."""
+    basalt = get("basalt")
+    alpha = np.array([2.0])
+    rho = np.array([0.85 * basalt.rho0 / 2.0])
+    P = _engine_pressure([basalt], [0], rho, np.zeros(1), alpha=alpha)
+    mu = -0.15
+    assert P[0] == pytest.approx((basalt.eos_params["A"] * mu + basalt.eos_params["B"] * mu * mu) / 2.0, rel=1e-12)
+    rho_low = np.array([0.7 * basalt.rho0 / 2.0])
+    assert _engine_pressure([basalt], [0], rho_low, np.zeros(1), alpha=alpha)[0] == 0.0
