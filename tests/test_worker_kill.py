@@ -90,6 +90,7 @@ def test_a_killed_worker_s_job_is_retried_and_the_campaign_finishes(tmp_path):
         assert (ds["status"] == "ok").all()
 
 
+@pytest.mark.slow  # a second real sweep and kill (10 s); the retry path above stays in the default suite
 def test_a_killed_worker_s_job_fails_when_no_try_is_left(tmp_path):
     rc, stdout, stderr, victim, other, pid = _sweep_and_kill_a_worker(tmp_path, max_tries=1)
     assert rc == 1, stdout + stderr  # some jobs failed: after reducing what finished

@@ -33,7 +33,20 @@ The axis r = 0 is a reflecting boundary: every particle within reach of the
 axis is mirrored (r -> -r, v_r -> -v_r, S_rz -> -S_rz, mass and ring 2 pi |r|
 unchanged), so the sums see the even extension of rho, P, S_rr, S_zz, S_tt and
 the odd one of v_r and S_rz.  A particle that ends a step at r < 0 is
-reflected back.  The radius in 1/r and 2 pi r is floored at R_FLOOR_FRACTION h.
+reflected back.
+
+G is dropped (taken as 0) where it is negative for a particle moving towards the axis
+(v_r < 0).  The continuum factor is positive; the discrete sum goes negative where a compressed
+particle by the axis has sparse outer neighbours, and then the hoop stress of a pressure P > 0
+pulls the inward-moving particle on towards the axis, compressing it further: a positive
+feedback.  The porous quickstart in RZ (alpha_0 = 3, cppr 4) collapsed that way (basalt at
+r = 0.03 m moving inwards at 1.5 km/s, 2.9 rho0, 150 GPa; time step 1.5e-9 s at 0.77 ms).
+With the limiter it runs (cppr 4 to 1.3 ms at energy error 1.1e-3).  Dropping every
+negative G (also for v_r > 0) made the Sedov blast in RZ worse (axis asymmetry 0.17 at
+resolution 48 against 0.017); the limiter leaves 24 / 48 unchanged and lowers the
+asymmetry at 96 from 0.19 to 0.042 (energy error 1.5e-3 -> 2.3e-2).  Uniform states (G > 0)
+are unchanged, and the force and its work share one factor, so the semi-discrete p_z and
+total energy stay conserved.  The radius in 1/r and 2 pi r is floored at R_FLOOR_FRACTION h.
 """
 import math
 
@@ -81,7 +94,12 @@ def hoop_terms(x, v, rho, h, P, S, scale, drho_area, ring_grad, drho, dv, de, gr
         sig_tt = -P[i]
         if S is not None:
             sig_tt += (1.0 if scale is None else scale[i]) * S[i, 2, 2]
-        a_g = sig_tt * ring_grad[i] / rho_i
+        # G >= 0: a negative discrete 1/r (a compressed particle by the axis whose outer neighbours
+        # are sparse) would turn the hoop stress into a pull towards the axis (module docstring)
+        g = ring_grad[i]
+        if g < 0.0 and vr < 0.0:
+            g = 0.0
+        a_g = sig_tt * g / rho_i
         dv[i, 0] -= a_g
         de[i] += a_g * vr
         d_rho = drho_area[i] - rho_i * vr / r

@@ -108,3 +108,22 @@ def test_rz_refuses_what_it_cannot_do():
     p3 = Particles.create(np.zeros((4, 3)), np.zeros((4, 3)), 1.0, 1.0, 1.0, 0.1)
     with pytest.raises(ValueError, match="2-D"):
         Simulation(p3, [ideal_gas(5.0 / 3.0, 1.0)], Physics(dim=3, geometry="rz"))
+
+
+def test_hoop_force_never_pulls_material_moving_towards_the_axis():
+    """The hoop term: a_g = sigma_tt G / rho, dv_r -= a_g, de += a_g v_r.  A negative discrete G (a
+    compressed particle with sparse outer neighbours) is dropped for a particle moving towards the
+    axis, where it would pull it in (engine.axis docstring).  Hand values: P = 2 Pa (sigma_tt = -2),
+    rho = 4 kg/m^3, G = -0.5 / +0.5 -> a_g = +0.25 / -0.25 m/s^2, v_r = +-3 m/s."""
+    from impactflow.engine.axis import hoop_terms
+    x = np.array([[0.1, 0.0], [0.1, 0.0], [0.1, 0.0]])
+    v = np.array([[-3.0, 0.0], [3.0, 0.0], [-3.0, 0.0]])
+    rho = np.full(3, 4.0)
+    h = np.full(3, 0.2)
+    P = np.full(3, 2.0)
+    G = np.array([-0.5, -0.5, 0.5])
+    drho, dv, de = np.zeros(3), np.zeros((3, 2)), np.zeros(3)
+    hoop_terms(x, v, rho, h, P, None, None, np.zeros(3), G, drho, dv, de, None, None)
+    assert dv[0, 0] == 0.0 and de[0] == 0.0          # inward, G < 0: no pull to the axis
+    assert dv[1, 0] == pytest.approx(-0.25) and de[1] == pytest.approx(0.25 * 3.0)  # outward: kept
+    assert dv[2, 0] == pytest.approx(0.25) and de[2] == pytest.approx(-0.25 * -3.0)  # G > 0: kept
