@@ -117,9 +117,10 @@ def _check_rz(where, s):
         raise SceneError(f"{where}: physics.artificial_stress is not available with run.dimension = 'rz'")
     if not s["run"]["allow_unvalidated_rz"]:
         raise SceneError(f"{where}: run.dimension = 'rz': axisymmetric impacts are not validated yet (the engine's RZ "
-                         f"geometry passes `impactflow verify sedov --set geometry=rz`, but the quickstart impact in "
-                         f"RZ loses energy conservation near the axis after about 0.3 ms; see docs/rz.md). Use "
-                         f"dimension 3, or set run.allow_unvalidated_rz = true to run it anyway")
+                         f"geometry passes `impactflow verify sedov --set geometry=rz`, and the quickstart impact runs "
+                         f"in RZ at 2-8 particles per projectile radius into a non-porous target, but a porous one "
+                         f"still collapses onto the axis at 8; see docs/rz.md). Use dimension 3, or set "
+                         f"run.allow_unvalidated_rz = true to run it anyway")
 
 
 def _validate_semantics(where, s, base_dir):
