@@ -593,7 +593,8 @@ class Simulation:
                 raise SimulationError(
                     f"step cap max_steps = {self.ph.max_steps} reached at t = {self.time:.6g} s "
                     f"of {t_end:.6g} s (last dt {self.dt:.3g} s limited by {self.history[-1].criterion})")
-            if time.perf_counter() - t0 > self.ph.max_wall_s:
+            # the cap is on this process's whole run: every earlier call's wall time counts
+            if self.stats.wall_time_s + (time.perf_counter() - t0) > self.ph.max_wall_s:
                 raise SimulationError(
                     f"wall-clock cap max_wall_s = {self.ph.max_wall_s:.0f} s reached at step "
                     f"{self.stats.steps}, t = {self.time:.6g} s of {t_end:.6g} s")

@@ -40,3 +40,17 @@ def test_uniform_compression_heats_and_expansion_cools():
         centre = np.linalg.norm(x, axis=1) < 0.3
         assert np.all(np.sign(sim.rates["e"][centre]) == -sign)
         assert np.all(np.sign(sim.rates["rho"][centre]) == -sign)
+
+
+def test_the_wall_clock_cap_counts_every_earlier_run_call():
+    """run.max_wall_s caps the whole run: run_scene calls Simulation.run once per output, and a
+    job crawling at a collapsed time step must stop once the calls together pass the cap (it
+    used to be measured per call, so a capped RZ job ran on past it)."""
+    import pytest
+    from impactflow.engine.simulation import SimulationError
+    sim = Simulation(_cloud(n=200), [ideal_gas(1.4)], Physics(dim=3, max_wall_s=3600.0))
+    sim.run(1e-4)
+    assert sim.stats.wall_time_s > 0.0
+    sim.ph.max_wall_s = 0.5 * sim.stats.wall_time_s  # already spent by the earlier call
+    with pytest.raises(SimulationError, match="max_wall_s"):
+        sim.run(2e-4)
