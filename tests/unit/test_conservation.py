@@ -47,6 +47,7 @@ def test_the_wall_clock_cap_counts_every_earlier_run_call():
     job crawling at a collapsed time step must stop once the calls together pass the cap (it
     used to be measured per call, so a capped RZ job ran on past it)."""
     import pytest
+
     from impactflow.engine.simulation import SimulationError
     sim = Simulation(_cloud(n=200), [ideal_gas(1.4)], Physics(dim=3, max_wall_s=3600.0))
     sim.run(1e-4)
