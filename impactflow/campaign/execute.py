@@ -219,7 +219,9 @@ def make_client(camp, workers=None, threads_per_job=None, scheduler=None):
         return Client(cluster), cluster
     silence = (logging.INFO if DASK_LOG.isEnabledFor(logging.INFO) else
                logging.ERROR if DASK_LOG.isEnabledFor(logging.ERROR) else logging.CRITICAL)
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+    # the scheduler's HTTP server on a free port: with None, distributed still binds its default
+    # 8787 and warns on stderr when another cluster holds it (a second sweep on the same machine)
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
                            env={"NUMBA_NUM_THREADS": str(tpj)}, silence_logs=silence)
     log.debug("local dask cluster: %d worker processes, %d numba thread(s) each, scheduler %s",
               workers, tpj, cluster.scheduler_address)
