@@ -1,6 +1,9 @@
-"""`impactflow bench`: throughput of the engine on a 3-D problem.
+"""`impactflow bench`: throughput of the engine on a 3-D, plane-strain or axisymmetric problem.
 
-A jittered cubic lattice of N particles in a unit cube (open boundaries):
+A jittered cubic lattice of N particles in a unit cube (open boundaries;
+``--geometry plane``: a square lattice in the unit square, plane strain;
+``--geometry rz``: the same square as the meridian plane 0 < r < 1, each
+particle a ring of mass 2 pi r dx^2 rho, with the axis's mirror images):
 uniform ideal gas with small random velocities (hydro), basalt with
 strength and fracture shaken by random velocities (solid), or porous basalt
 (alpha_0 = 1.5) with strength, fracture and the P-alpha model crushed by a
@@ -12,6 +15,8 @@ per second (neighbour pairs summed over the rate evaluations / wall), wall
 time per step. Prints, last, one line:
 
   bench physics=hydro particles=N neighbours=K steps=S wall_s=T updates_per_s=X pairs_per_s=Y compile_s=C
+
+(with `` geometry=plane`` or `` geometry=rz`` after the physics for the 2-D cases).
 """
 import json
 import math
@@ -26,61 +31,75 @@ from pathlib import Path
 import numpy as np
 
 BENCH_PHYSICS = ("hydro", "solid", "porous")
+#: 3-D; 2-D plane strain; 2-D axisymmetric (r, z)
+BENCH_GEOMETRIES = ("3d", "plane", "rz")
 
 
-def bench_particles(n, neighbours, seed=0):
-    """Positions, spacing and h for n particles in [0,1]^3 with ~`neighbours` neighbours."""
-    side = max(2, int(round(n ** (1.0 / 3.0))))
+def bench_particles(n, neighbours, seed=0, dim=3):
+    """Positions, spacing and h for n particles in [0,1]^dim with ~`neighbours` neighbours."""
+    side = max(2, int(round(n ** (1.0 / dim))))
     dx = 1.0 / side
     axis = dx * (np.arange(side) + 0.5)
-    g = np.meshgrid(axis, axis, axis, indexing="ij")
+    g = np.meshgrid(*([axis] * dim), indexing="ij")
     x = np.stack([a.ravel() for a in g], axis=1)
     rng = np.random.default_rng(seed)
     x += rng.uniform(-0.1, 0.1, x.shape) * dx
-    density = x.shape[0]  # particles per unit volume
-    h = 0.5 * (3.0 * neighbours / (4.0 * math.pi * density)) ** (1.0 / 3.0)
+    density = x.shape[0]  # particles per unit volume (area in 2-D)
+    if dim == 3:
+        h = 0.5 * (3.0 * neighbours / (4.0 * math.pi * density)) ** (1.0 / 3.0)
+    else:
+        h = 0.5 * math.sqrt(neighbours / (math.pi * density))
     return x, dx, h
 
 
-def build_case(physics, n, neighbours, seed=0):
+def build_case(physics, n, neighbours, seed=0, geometry="3d"):
     from .engine.particles import Particles
     from .engine.simulation import Physics, Simulation
     from .materials import ideal_gas
-    x, dx, h = bench_particles(n, neighbours, seed)
+    if geometry not in BENCH_GEOMETRIES:
+        raise ValueError(f"bench geometry '{geometry}' is not available; allowed: {', '.join(BENCH_GEOMETRIES)}")
+    dim = 3 if geometry == "3d" else 2
+    x, dx, h = bench_particles(n, neighbours, seed, dim)
+    # the particle volume: a cube, a square (per metre of depth) or a ring 2 pi r dx^2 (m^3)
+    vol = 2.0 * math.pi * x[:, 0] * dx * dx if geometry == "rz" else dx ** dim
+    kw = dict(dim=dim, evolve_h=False, geometry="rz" if geometry == "rz" else "cartesian")
     rng = np.random.default_rng(seed + 1)
     if physics == "hydro":
         v = rng.normal(0.0, 1e-3, x.shape)
-        p = Particles.create(x, v, dx ** 3, 1.0, 1.0, h)
-        return Simulation(p, [ideal_gas(5.0 / 3.0, 1.0)], Physics(dim=3, evolve_h=False))
+        p = Particles.create(x, v, vol, 1.0, 1.0, h)
+        return Simulation(p, [ideal_gas(5.0 / 3.0, 1.0)], Physics(**kw))
     if physics == "solid":
         # a 1 m basalt cube with strength and fracture, shaken by random velocities
         from .materials import get
         basalt = get("basalt")
         v = rng.normal(0.0, 1.0, x.shape)
-        p = Particles.create(x, v, basalt.rho0 * dx ** 3, basalt.rho0, 0.0, h)
-        return Simulation(p, [basalt], Physics(dim=3, evolve_h=False, strength=True, fracture=True))
+        p = Particles.create(x, v, basalt.rho0 * vol, basalt.rho0, 0.0, h)
+        return Simulation(p, [basalt], Physics(**kw, strength=True, fracture=True))
     if physics == "porous":
         # a 1 m porous-basalt cube (alpha_0 = 1.5, strength, fracture, P-alpha) crushed by
         # a converging velocity field (200 m/s at the faces: P ~ 1 GPa, above the crush onset P_e)
         from .materials import get
         mat = get("porous_basalt")
-        v = -400.0 * (x - 0.5) + rng.normal(0.0, 1.0, x.shape)
-        p = Particles.create(x, v, mat.bulk_density * dx ** 3, mat.bulk_density, 0.0, h)
-        return Simulation(p, [mat], Physics(dim=3, evolve_h=False, strength=True, fracture=True, porosity=True))
+        centre = np.full(dim, 0.5)
+        if geometry == "rz":
+            centre[0] = 0.0  # converging on the axis's point z = 0.5
+        v = -400.0 * (x - centre) + rng.normal(0.0, 1.0, x.shape)
+        p = Particles.create(x, v, mat.bulk_density * vol, mat.bulk_density, 0.0, h)
+        return Simulation(p, [mat], Physics(**kw, strength=True, fracture=True, porosity=True))
     raise ValueError(f"bench physics '{physics}' is not available; allowed: {', '.join(BENCH_PHYSICS)}")
 
 
-def run_bench(physics, n, neighbours, steps, echo=print):
+def run_bench(physics, n, neighbours, steps, echo=print, geometry="3d"):
     # compile (or load) the kernels on a tiny case first: compile_s; the peak-memory baseline
     # is then taken with every kernel in memory, so the growth is the case's own arrays
     t0 = time.perf_counter()
-    warm = build_case(physics, 1000, neighbours)
+    warm = build_case(physics, 1000, neighbours, geometry=geometry)
     warm.step()
     warm.step()
     compile_s = time.perf_counter() - t0
     del warm
     rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    sim = build_case(physics, n, neighbours)
+    sim = build_case(physics, n, neighbours, geometry=geometry)
     sim.step()
     pairs0 = sim.stats.pairs
     phase0 = dict(sim.stats.phase_s)
@@ -108,7 +127,8 @@ def run_bench(physics, n, neighbours, steps, echo=print):
     echo("#case " + json.dumps(dict(step_s=per_step, mean_step_s=mean_step, phases_s=phases, peak_B_per_particle=peak,
                                     compile_s=compile_s, updates_per_s=updates, pairs_per_s=pairs_per_s,
                                     particles=sim.p.n, neighbours=k_mean, steps=steps, wall_s=wall)))
-    return (f"bench physics={physics} particles={sim.p.n} neighbours={k_mean:.0f} steps={steps} "
+    where = "" if geometry == "3d" else f" geometry={geometry}"
+    return (f"bench physics={physics}{where} particles={sim.p.n} neighbours={k_mean:.0f} steps={steps} "
             f"wall_s={wall:.4g} updates_per_s={updates:.4g} "
             f"pairs_per_s={pairs_per_s:.4g} compile_s={compile_s:.3g}")
 

@@ -183,13 +183,15 @@ def materials(name):
 @click.option("--physics", type=click.Choice(["hydro", "solid", "porous"]), default=None,
               help="One case: this physics (default hydro when another option selects a case).")
 @click.option("--particles", type=int, default=None, help="One case: particle count N (default 100000).")
-@click.option("--neighbours", type=int, default=None, help="Mean neighbour count K (default 60).")
+@click.option("--neighbours", type=int, default=None, help="Mean neighbour count K (default 60; 2-D: 20).")
+@click.option("--geometry", type=click.Choice(["3d", "plane", "rz"]), default=None,
+              help="One case in this geometry: 3d (default), plane (2-D plane strain) or rz (2-D axisymmetric).")
 @click.option("--steps", type=int, default=None, help="Timed steps of one case (default 10).")
 @click.option("--campaign", "campaign_workers", type=int, default=None, metavar="WORKERS",
               help="Instead: a 16-job campaign end to end on 1 and on WORKERS dask workers "
                    "(parallel efficiency, first-step times); prints one 'campaign ...' line.")
-def bench(physics, particles, neighbours, steps, campaign_workers):
-    """Benchmark 3-D problems; with no option, the suite (hydro, solid, porous x N = 1e4, 1e5, 1e6,
+def bench(physics, particles, neighbours, steps, geometry, campaign_workers):
+    """Benchmark the engine (3-D, or --geometry plane | rz); with no option, the 3-D suite (hydro, solid, porous x N = 1e4, 1e5, 1e6,
     1 and 2 threads, the machine's pair-loop ceiling). Prints one 'bench ...' line per case."""
     from .bench import run_bench, run_campaign_bench, run_suite
     if campaign_workers is not None:
@@ -198,15 +200,15 @@ def bench(physics, particles, neighbours, steps, campaign_workers):
                                f"(got {campaign_workers})")
         click.echo(run_campaign_bench(workers=campaign_workers, echo=_info))
         return
-    if physics is None and particles is None and steps is None:
+    if physics is None and particles is None and steps is None and geometry is None:
         run_suite(neighbours or 60, echo=click.echo)  # its lines are the results
         return
-    physics, particles = physics or "hydro", particles or 100_000
-    neighbours, steps = neighbours or 60, steps or 10
+    physics, particles, geometry = physics or "hydro", particles or 100_000, geometry or "3d"
+    neighbours, steps = neighbours or (60 if geometry == "3d" else 20), steps or 10
     if particles <= 0 or neighbours <= 0 or steps <= 0:
         raise UsageFailure(f"--particles, --neighbours and --steps must be positive (got {particles}, {neighbours}, {steps})")
     try:
-        line = run_bench(physics, particles, neighbours, steps, echo=_info)
+        line = run_bench(physics, particles, neighbours, steps, echo=_info, geometry=geometry)
     except ValueError as exc:
         raise UsageFailure(str(exc)) from None
     click.echo(line)

@@ -2,6 +2,7 @@
 import subprocess
 import sys
 
+import numpy as np
 import xarray as xr
 from click.testing import CliRunner
 
@@ -63,6 +64,24 @@ def test_bench_prints_one_line_last():
         assert set(fields) == {"physics", "particles", "neighbours", "steps", "wall_s", "updates_per_s",
                                "pairs_per_s", "compile_s"}
         assert float(fields["pairs_per_s"]) > 0
+
+
+def test_bench_geometry_plane_and_rz():
+    """The 2-D cases: plane strain and axisymmetric, on the same square lattice (ring masses in RZ);
+    an RZ run sees its axis mirror images (more pairs per particle near the axis than plane)."""
+    from impactflow.bench import build_case
+    for geometry in ("plane", "rz"):
+        out = CliRunner().invoke(main, ["bench", "--geometry", geometry, "--physics", "solid",
+                                        "--particles", "2000", "--steps", "2"])
+        assert out.exit_code == 0, out.output
+        last = out.output.strip().splitlines()[-1]
+        assert last.startswith(f"bench physics=solid geometry={geometry} particles=2025 "), last
+    rz = build_case("hydro", 400, 20, geometry="rz")
+    plane = build_case("hydro", 400, 20, geometry="plane")
+    assert rz.ph.geometry == "rz" and plane.ph.geometry == "cartesian" and rz.p.x.shape == (400, 2)
+    np.testing.assert_allclose(rz.p.m, 2.0 * np.pi * rz.p.x[:, 0] * plane.p.m)  # rings of the same squares
+    bad = CliRunner().invoke(main, ["bench", "--geometry", "xy"])
+    assert bad.exit_code == 2 and "xy" in bad.output
 
 
 def test_bench_suite_lines_and_ceiling_line(monkeypatch):
