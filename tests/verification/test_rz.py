@@ -56,3 +56,24 @@ def test_rz_scene_rings_carry_the_3d_masses_and_conserve_p_z():
           f"energy error {abs(e1 - e0) / e0:.2e}")
     assert abs(p1[1] - p0[1]) < 1e-10 * abs(p0[1])
     assert abs(e1 - e0) < 1e-3 * e0
+
+
+def test_spherical_noh_in_rz():
+    """Noh's spherical implosion in RZ (issue 16's target: post-shock density 64 within 5 %).
+
+    The exact solution is checked by hand: behind the shock 4^3 = 64, ahead of it at R = 0.4,
+    t = 0.6: (1 + 0.6/0.4)^2 = 6.25; the shock at (gamma - 1)/2 t = 0.2.  The run's pre-shock
+    density (compressed by the convergence alone, so by the hoop term of the continuity equation)
+    is within 3 %.  The shocked plateau is NOT within 5 % yet (measured 2026-12-17, resolution
+    25 / 50 / 100: see docs/rz.md): the bounds below guard today's values, the axis worst."""
+    from impactflow.verification import noh_rz
+    params = dict(noh_rz.DEFAULTS)
+    rho, v, R_shock = noh_rz.exact(np.array([0.1, 0.4]), 0.6, params)
+    assert R_shock == pytest.approx(0.2) and rho[0] == pytest.approx(64.0) and rho[1] == pytest.approx(6.25)
+    assert v.tolist() == [0.0, -1.0]
+    r = run_problem("noh-rz", ["radius=1.5"], resolution=25)  # R > 1.5: a pre-shock band 0.3 < R < 0.8
+    print(r.summary)
+    assert r.errors["preshock_density_error"] < 0.03
+    assert r.errors["energy_error"] < 1e-3
+    assert r.errors["plateau_density_error_off_axis"] < 0.45
+    assert r.errors["plateau_density_error_axis"] < 0.75
