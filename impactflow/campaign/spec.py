@@ -31,7 +31,8 @@ IDENTITY_OLD_DEFAULTS = {("run", "snapshot_every"): 0}
 #: not use them keeps its job id (and a store made before them is still found)
 HASHED_WHEN_SET = {("target", k) for k in ("strength_model", "intact_cohesion", "intact_friction",
                                            "strength_limit", "cohesion", "friction")} | {("run", "gravity"),
-                                                                                         ("run", "allow_unvalidated_rz")}
+                                                                                         ("run", "allow_unvalidated_rz"),
+                                                                                         ("physics", "conductivity")}
 
 
 #: sweep-key aliases and the dimension names campaign.nc uses for them

@@ -144,6 +144,8 @@ class AxisExtension:
             self._drho_area = np.empty(cap)
             self._ring_grad = np.empty(cap)
             self._rho = np.empty(cap)
+            self._e = np.empty(cap)
+            self._mat = np.empty(cap, np.int64)
             self._P = np.empty(cap)
             self._cs = np.empty(cap)
             self._scale = np.empty(cap)
@@ -186,10 +188,16 @@ class AxisExtension:
         return self
 
     def fill_state(self, p, P, cs, scale):
-        """rho, P, cs, the stress scale and S (mirrored: S_rz -> -S_rz) of the extended set."""
+        """rho, e, material, P, cs, the stress scale and S (mirrored: S_rz -> -S_rz) of the extended set."""
         n, g = p.n, self.g
         self.rho[:n] = p.rho
         self.rho[n:] = p.rho[g]
+        self.e = self._e[:self.ne]
+        self.e[:n] = p.e
+        self.e[n:] = p.e[g]
+        self.mat = self._mat[:self.ne]
+        self.mat[:n] = p.mat
+        self.mat[n:] = p.mat[g]
         self.P = self._P[:self.ne]
         self.P[:n] = P
         self.P[n:] = P[g]

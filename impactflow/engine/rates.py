@@ -76,7 +76,8 @@ def _min_image(dd, length):
 def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
                av_alpha, av_beta, av_eta2,
                stress, stress_scale, grad_corr, art_stress, art_stress_n, art_stress_dp,
-               drho, dv, de, mu_max, gradv, visit, ring=None, ring_grad=None, drho_area=None):
+               drho, dv, de, mu_max, gradv, visit, ring=None, ring_grad=None, drho_area=None,
+               energy=None, mat=None, cond_alpha=0.0):
     """Evaluate the pair sums for every particle.
 
     Reads x (N,d) m, v (N,d) m/s, m kg, rho kg/m^3, h m, P Pa, cs m/s, box (d,)
@@ -108,6 +109,14 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
     sum_j 2 m_j/(rho_j ring_ij) dW/dr_i (1/r away from the axis; it also carries the pair
     sum's zeroth-moment error, so that the hoop force it builds cancels the pair sum's radial
     force exactly for a uniform state); the velocity gradient uses the areas m_j/(rho_j ring_j).
+
+    Artificial conductivity (Price 2008, J. Comput. Phys. 227, 10040, eq. 28), when ``energy``
+    (N,) J/kg, ``mat`` (N,) and ``cond_alpha`` > 0 are given: de_i/dt gains
+    sum_j alpha_u m_j v_sig (e_i - e_j) / rho_ij dW/dr (dW/dr <= 0: heat flows from hot to
+    cold) with the pressure-based signal speed v_sig = sqrt(|P_i - P_j| / rho_ij), rho_ij the
+    mean density.  The pair sum is antisymmetric, so the total energy is unchanged.  Only pairs
+    of one material conduct: across an interface (iron on basalt) e differs by the materials'
+    energy scales at equal pressure, and heat flow there would move the contact.
     """
     n = x.shape[0]
     b0 = box[0]
@@ -129,6 +138,8 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
         de_visc_i = 0.0
         de_art_i = 0.0
         de_stress_i = 0.0
+        de_cond_i = 0.0
+        conduct = energy is not None and cond_alpha > 0.0
         mu_max_i = 0.0
         acc0 = acc1 = acc2 = 0.0
         # velocity gradient dv^a/dx^b, row a
@@ -185,6 +196,11 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
                 if -mu_ij > mu_max_i:
                     mu_max_i = -mu_ij
             de_visc_i += 0.5 * m_j * pi_ij * vgrad
+            if conduct:
+                if mat[i] == mat[j]:
+                    rho_c = 0.5 * (rho_i + rho_j)
+                    vsig_u = math.sqrt(abs(P[i] - P[j]) / rho_c)
+                    de_cond_i += cond_alpha * m_j * vsig_u * (energy[i] - energy[j]) / rho_c * dw
             iso = m_j * (p_rho2_i + P[j] / (rho_j * rho_j) + pi_ij)
             acc0 -= iso * gr0
             acc1 -= iso * gr1
@@ -236,7 +252,7 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
         if ring is not None:
             drho_area[i] = drho_area_i
             ring_grad[i] = ring_grad_i
-        de[i] = p_rho2_i * drho_i + de_visc_i + de_art_i + de_stress_i
+        de[i] = p_rho2_i * drho_i + de_visc_i + de_art_i + de_stress_i + de_cond_i
         mu_max[i] = mu_max_i
         dv[i, 0] = acc0
         if dim > 1:

@@ -89,6 +89,8 @@ class Physics:
     gravity: float = 0.0
     # 'cartesian' (dim 1, 2 plane strain, 3) or 'rz' (dim 2: axisymmetric (r, z), engine.axis)
     geometry: str = "cartesian"
+    # artificial conductivity alpha_u (Price 2008; engine.rates.pair_rates); 0: off (the default)
+    conductivity: float = 0.0
 
     def active(self):
         """Human-readable list of what runs and what is left out."""
@@ -380,12 +382,13 @@ class Simulation:
                            nbr_start, nbr_idx, ph.av_alpha, ph.av_beta, ph.av_eta2,
                            p.S, self.stress_scale, self.corr, self.art, ph.artificial_stress_n,
                            ph.particle_spacing, r["rho"], r["v"], r["e"], self.mu_max, self.gradv,
-                           self.neighbours.order)
+                           self.neighbours.order, None, None, None, p.e, p.mat, ph.conductivity)
             else:
                 pair_rates(self.dim, self.kernel, p.x, p.v, p.m, p.rho, p.h, self.P, self.cs, self.box,
                            nbr_start, nbr_idx, ph.av_alpha, ph.av_beta, ph.av_eta2,
                            None, None, None, None, 0.0, 0.0,
-                           r["rho"], r["v"], r["e"], self.mu_max, None, self.neighbours.order)
+                           r["rho"], r["v"], r["e"], self.mu_max, None, self.neighbours.order,
+                           None, None, None, p.e, p.mat, ph.conductivity)
             n_pairs = int(nbr_start[-1])
             if ph.evolve_h:
                 stepping.smoothing_length_rate(self.dim, p.h, p.rho, r["rho"], r["h"])
@@ -449,7 +452,7 @@ class Simulation:
                    nbr_start, nbr_idx, ph.av_alpha, ph.av_beta, ph.av_eta2,
                    ax.S, ax.scale, corr, None, 0.0, 0.0,
                    ax.drho, ax.dv, ax.de, ax.mu_max, ax.gradv if ph.strength else None, order,
-                   ax.ring, ax.ring_grad, ax.drho_area)
+                   ax.ring, ax.ring_grad, ax.drho_area, ax.e, ax.mat, ph.conductivity)
         r["rho"][:] = ax.drho[:n]
         r["v"][:] = ax.dv[:n]
         r["e"][:] = ax.de[:n]

@@ -146,6 +146,8 @@ SCHEMA = {
         "courant": Key(float, 0.3, "-", "Courant number of every dt criterion", check="positive"),
         "av_alpha": Key(float, 1.0, "-", "artificial viscosity alpha", check="nonnegative"),
         "av_beta": Key(float, 2.0, "-", "artificial viscosity beta", check="nonnegative"),
+        "conductivity": Key(float, None, "-", "artificial conductivity alpha_u (Price 2008), within one material; "
+                            "unset or 0: off", check="nonnegative"),
         "artificial_stress": Key(float, 0.0, "-", "Monaghan artificial stress epsilon (0: off)", check="nonnegative"),
         "gradient_correction": Key(bool, False, "-", "Randles-Libersky correction of the velocity gradient"),
         "fracture": Key(bool, True, "-", "false: no Grady-Kipp fracture even for materials with Weibull flaws"),

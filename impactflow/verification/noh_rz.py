@@ -23,7 +23,7 @@ from .common import finish, l1_norm
 from .registry import register
 
 DEFAULTS = dict(resolution=50, gamma=5.0 / 3.0, rho0=1.0, v0=1.0, e0=1e-6, t_end=0.6, radius=1.0, evolve_h=False,
-                hdx=1.3, courant=0.3, av_alpha=1.0, av_beta=2.0, kernel="cubic")
+                hdx=1.3, courant=0.3, av_alpha=1.0, av_beta=2.0, kernel="cubic", conductivity=0.0)
 
 
 def exact(R, t, params):
@@ -53,7 +53,7 @@ def run(params):
     m = rho0 * dx * dx * 2.0 * np.pi * x[:, 0]
     p = Particles.create(x, v, m, rho0, params["e0"], params["hdx"] * dx)
     phys = Physics(dim=2, geometry="rz", kernel=params["kernel"], courant=params["courant"],
-                   evolve_h=params["evolve_h"], av_alpha=params["av_alpha"], av_beta=params["av_beta"])
+                   evolve_h=params["evolve_h"], av_alpha=params["av_alpha"], av_beta=params["av_beta"], conductivity=params["conductivity"])
     sim = Simulation(p, [ideal_gas(params["gamma"], rho0)], phys)
     _, _, energy0 = sim.totals()
     sim.run(params["t_end"])

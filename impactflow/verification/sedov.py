@@ -23,7 +23,7 @@ from .registry import register
 
 DEFAULTS = dict(resolution=24, dim=3, gamma=5.0 / 3.0, E=1.0, rho0=1.0, e0=1e-8, t_end=0.05, box=1.0,
                 hdx=1.3, density="summation", courant=0.3, av_alpha=1.0, av_beta=2.0, kernel="cubic", bins=40,
-                geometry="cartesian")
+                geometry="cartesian", conductivity=0.0)
 
 
 @register("sedov", "Sedov-Taylor point blast (3-D, 2-D with dim=2, or 3-D in RZ with geometry=rz), gamma 5/3, "
@@ -56,7 +56,7 @@ def run(params):
     e += params["E"] * w / np.sum(m * w)
     p = Particles.create(x, np.zeros((n, x.shape[1])), m, rho0, e, h)
     phys = Physics(dim=x.shape[1], kernel=params["kernel"], courant=params["courant"], density=params["density"],
-                   av_alpha=params["av_alpha"], av_beta=params["av_beta"], geometry=params["geometry"])
+                   av_alpha=params["av_alpha"], av_beta=params["av_beta"], geometry=params["geometry"], conductivity=params["conductivity"])
     sim = Simulation(p, [ideal_gas(params["gamma"], rho0)], phys)
     _, mom0, energy0 = sim.totals()
     sim.run(params["t_end"])

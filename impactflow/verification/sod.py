@@ -16,7 +16,7 @@ from .riemann import sample
 
 DEFAULTS = dict(resolution=400, gamma=1.4, rho_left=1.0, P_left=1.0, v_left=0.0,
                 rho_right=0.125, P_right=0.1, v_right=0.0, x_interface=0.5, t_end=0.2,
-                smoothing=1.0, hdx=1.5, evolve_h=True, courant=0.3, av_alpha=1.0, av_beta=2.0, kernel="cubic")
+                smoothing=1.0, hdx=1.5, evolve_h=True, courant=0.3, av_alpha=1.0, av_beta=2.0, kernel="cubic", conductivity=0.0)
 
 
 def setup(params):
@@ -53,7 +53,7 @@ def setup(params):
     h = params["hdx"] * mass / rho
     p = Particles.create(x[:, None], v[:, None], mass, rho, 0.0, h)
     phys = Physics(dim=1, kernel=params["kernel"], courant=params["courant"], evolve_h=params["evolve_h"],
-                   av_alpha=params["av_alpha"], av_beta=params["av_beta"], box=(2.0,))
+                   av_alpha=params["av_alpha"], av_beta=params["av_beta"], box=(2.0,), conductivity=params["conductivity"])
     sim = Simulation(p, [ideal_gas(g, rl)], phys)
     sim.set_summation_density()
     p.e[:] = P / ((g - 1.0) * p.rho)

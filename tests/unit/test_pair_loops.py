@@ -62,3 +62,46 @@ def test_simulation_with_a_nan_smoothing_length_stops_with_a_clear_message():
     sim = Simulation(p, [ideal_gas(1.4, 1.0)], Physics(dim=1, box=(1.0,)))
     with pytest.raises(SimulationError, match=r"particle 5 .*step 0"):
         sim.step()
+
+
+def _rates_with_conduction(x, v, m, rho, h, P, e, mat, alpha_u, dim):
+    n = x.shape[0]
+    box = np.zeros(dim)
+    start, idx = build_neighbours(x, h, box)
+    drho, dv, de, mu = np.zeros(n), np.zeros((n, dim)), np.zeros(n), np.zeros(n)
+    rates.pair_rates(dim, 0, x, v, m, rho, h, P, np.ones(n), box, start, idx, 1.0, 2.0, 0.01, None, None, None,
+                     None, 0.0, 0.0, drho, dv, de, mu, None, np.arange(n), None, None, None, e, mat, alpha_u)
+    return de, idx.size
+
+
+def test_artificial_conductivity_conserves_energy_and_follows_price_2008():
+    """Price (2008) eq. 28: de_i += alpha_u m_j v_sig (e_i - e_j)/rho_ij dW/dr, v_sig =
+    sqrt(|P_i - P_j|/rho_ij).  Hand check on one pair (1-D cubic spline, h = 1, r = 0.5:
+    dW/dr = (2/3)(-3 q + 9/4 q^2)/h^2 = -0.625): m_j = 2, rho 1 and 3 (rho_ij 2), P 5 and 1
+    (v_sig = sqrt(2)), e 4 and 1, alpha_u 0.5 -> de_1 = 0.5 * 2 * sqrt(2) * 3/2 * (-0.625)."""
+    x = np.array([[0.0], [0.5]])
+    args = (x, np.zeros((2, 1)), np.array([2.0, 2.0]), np.array([1.0, 3.0]), np.ones(2), np.array([5.0, 1.0]),
+            np.array([4.0, 1.0]), np.zeros(2, np.int64))
+    on, _ = _rates_with_conduction(*args, 0.5, 1)
+    off, _ = _rates_with_conduction(*args, 0.0, 1)
+    assert on[0] - off[0] == pytest.approx(0.5 * 2.0 * np.sqrt(2.0) * 1.5 * -0.625, rel=1e-12)
+    assert on[1] - off[1] == pytest.approx(-(on[0] - off[0]), rel=1e-12)  # equal masses: what 1 loses, 2 gains
+    # two materials: no heat across the interface
+    mixed = args[:-1] + (np.array([0, 1], np.int64),)
+    np.testing.assert_array_equal(_rates_with_conduction(*mixed, 0.5, 1)[0], off)
+    # a random 3-D cloud: sum_i m_i de_i unchanged to round-off, the rates changed
+    rng = np.random.default_rng(3)
+    n = 400
+    x = rng.random((n, 3))
+    m = rng.uniform(0.5, 1.5, n) / n
+    rho = rng.uniform(0.8, 1.2, n)
+    h = rng.uniform(0.8, 1.6, n) * n ** (-1.0 / 3.0)
+    P = rng.uniform(0.1, 2.0, n)
+    e = rng.uniform(0.5, 3.0, n)
+    args = (x, rng.normal(size=(n, 3)), m, rho, h, P, e, np.zeros(n, np.int64))
+    on, pairs = _rates_with_conduction(*args, 1.0, 3)
+    off, _ = _rates_with_conduction(*args, 0.0, 3)
+    assert pairs > 10 * n
+    heat = m * (on - off)
+    assert np.abs(heat).max() > 1e-3 * np.abs(m * off).max()
+    assert abs(heat.sum()) < 1e-12 * np.abs(heat).sum()
