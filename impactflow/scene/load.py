@@ -119,7 +119,8 @@ def _check_rz(where, s):
         raise SceneError(f"{where}: run.dimension = 'rz': axisymmetric impacts are not validated yet (the engine's RZ "
                          f"geometry passes `impactflow verify sedov --set geometry=rz`, and the quickstart impact runs "
                          f"in RZ at 2-8 particles per projectile radius into a non-porous target, but a porous one "
-                         f"still collapses onto the axis at 8; see docs/rz.md). Use dimension 3, or set "
+                         f"still collapses onto the axis at 8, with artificial conductivity too; see docs/rz.md). "
+                         f"Use dimension 3, or set "
                          f"run.allow_unvalidated_rz = true to run it anyway")
 
 
