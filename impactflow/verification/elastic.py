@@ -125,3 +125,60 @@ def run_rotation(params):
     )
     extra = dict(J2_initial=J2_0)
     return finish("rotation", sim, params, errors, extra)
+
+
+RZ_WAVE_DEFAULTS = dict(resolution=80, K=1.0, mu=0.3, rho0=1.0, amplitude=1e-4, length=1.0, radius=0.5,
+                        width=0.05, travel=0.25, hdx=1.3, courant=0.3, av_alpha=1.0, av_beta=2.0, kernel="cubic")
+
+
+@register("elastic-wave-rz", "longitudinal elastic pulse along the axis of an RZ cylinder; speed vs "
+          "sqrt((K + 4 mu/3)/rho) on and off the axis", RZ_WAVE_DEFAULTS)
+def run_wave_rz(params):
+    """A right-running Gaussian pulse of uniaxial strain in a cylinder (r < radius, 0 < z < length),
+    in RZ (engine.axis): delta = (rho - rho0)/rho0 = amplitude exp(-(z - L/4)^2 / (2 width^2)),
+    v_z = c_l delta, S_zz = -(4/3) mu delta, S_rr = S_tt = (2/3) mu delta.  It runs ``travel`` L;
+    the lateral surface's release then reaches radius - c_l t, so the rows r < radius - c_l t
+    still see the plane wave.  The pulse's position on a row is its v_z^2-weighted mean z; the speed
+    (a straight-line fit over 20 outputs) on the axis row (r < dx) and on the row at r = 0.2 radius
+    is compared with c_l = sqrt((K + 4 mu/3)/rho0).  Tension-free: the amplitude is tiny and the
+    material linear (Murnaghan n = 1)."""
+    n = params["resolution"]
+    L, R_c, rho0, K, mu = params["length"], params["radius"], params["rho0"], params["K"], params["mu"]
+    c_l = math.sqrt((K + 4.0 * mu / 3.0) / rho0)
+    dx = L / n
+    r1 = dx * (np.arange(int(round(R_c / dx))) + 0.5)
+    z1 = dx * (np.arange(n) + 0.5)
+    Rg, Zg = np.meshgrid(r1, z1, indexing="ij")
+    x = np.stack([Rg.ravel(), Zg.ravel()], axis=1)
+    delta = params["amplitude"] * np.exp(-0.5 * ((x[:, 1] - 0.25 * L) / params["width"]) ** 2)
+    rho = rho0 * (1.0 + delta)
+    v = np.zeros_like(x)
+    v[:, 1] = c_l * delta
+    mat = murnaghan(K, 1.0, rho0, name="linear-elastic", shear_modulus=mu, yield_stress=1e30 * max(K, 1.0))
+    m = rho0 * dx * dx * 2.0 * np.pi * x[:, 0]
+    p = Particles.create(x, v, m, rho, 0.0, params["hdx"] * dx)
+    S = np.zeros((x.shape[0], 3, 3))
+    S[:, 0, 0] = S[:, 2, 2] = (2.0 / 3.0) * mu * delta
+    S[:, 1, 1] = -(4.0 / 3.0) * mu * delta
+    p.S = S
+    phys = Physics(dim=2, geometry="rz", kernel=params["kernel"], courant=params["courant"],
+                   av_alpha=params["av_alpha"], av_beta=params["av_beta"], strength=True, evolve_h=False)
+    sim = Simulation(p, [mat], phys)
+    r_row = r1[np.argmin(np.abs(r1 - 0.2 * R_c))]  # the lattice row nearest r = 0.2 radius
+    rows = {"axis": x[:, 0] < dx, "off_axis": np.abs(x[:, 0] - r_row) < 0.25 * dx}
+    times, centres = [], {k: [] for k in rows}
+
+    def record(s):
+        times.append(s.time)
+        for k, sel in rows.items():
+            w = s.p.v[sel, 1] ** 2
+            centres[k].append(float(np.sum(w * s.p.x[sel, 1]) / np.sum(w)))
+
+    t_end = params["travel"] * L / c_l
+    sim.run(t_end, callback=record, every=t_end / 20)
+    speeds = {k: float(np.polyfit(np.array(times), np.array(c), 1)[0]) for k, c in centres.items()}
+    errors = dict(wave_speed_error_axis=abs(speeds["axis"] - c_l) / c_l,
+                  wave_speed_error_off_axis=abs(speeds["off_axis"] - c_l) / c_l)
+    extra = dict(wave_speed_axis=speeds["axis"], wave_speed_off_axis=speeds["off_axis"], c_l=c_l)
+    return finish("elastic-wave-rz", sim, params, errors, extra,
+                  f"speed axis={speeds['axis']:.5g} off axis={speeds['off_axis']:.5g} c_l={c_l:.5g} ")

@@ -77,3 +77,13 @@ def test_spherical_noh_in_rz():
     assert r.errors["energy_error"] < 1e-3
     assert r.errors["plateau_density_error_off_axis"] < 0.45
     assert r.errors["plateau_density_error_axis"] < 0.75
+
+
+def test_elastic_pulse_along_the_axis_in_rz():
+    """A uniaxial-strain pulse along an RZ cylinder travels at c_l = sqrt((K + 4 mu/3)/rho0), on the
+    axis row and off it (measured 2026-12-17: 3.3 / 0.69 / 0.12 % on the axis, 6.2 / 0.93 / 0.57 %
+    at r = 0.1, resolution 40 / 80 / 160)."""
+    r = run_problem("elastic-wave-rz", resolution=80)
+    print(r.summary)
+    assert r.errors["wave_speed_error_axis"] < 0.02
+    assert r.errors["wave_speed_error_off_axis"] < 0.02
