@@ -306,3 +306,16 @@ def test_warm_up_is_skipped_once_the_cache_holds_every_variant(tmp_path, monkeyp
                           output=tmp_path / "c")
     campaign._warm_up(other, lines.append)
     assert len(calls) == 2
+
+
+def test_richardson_skips_a_failed_finest_level():
+    """A level whose job failed (NaN) is left out: the three finest finished levels give the
+    estimate (the RZ ladder's alpha_0 = 3 at cppr 8 failed, and beta_error was NaN for all)."""
+    from impactflow.diagnostics.convergence import richardson
+    h = np.array([1.0, 0.5, 0.25, 0.125])
+    f = 1.0 + 0.3 * h ** 2
+    full = richardson(h[:3], f[:3])
+    with_failure = richardson(h, np.append(f[:3], np.nan))
+    assert with_failure == pytest.approx(full, rel=1e-12)
+    assert with_failure[2] == pytest.approx(2.0, rel=1e-6)
+    assert all(np.isnan(richardson(h, [1.0, np.nan, np.nan, 1.1])))  # two levels: nothing

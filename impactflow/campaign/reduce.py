@@ -177,6 +177,7 @@ def _add_richardson(ds, camp, rdim):
                                                   f"over {rdim}"})
         ds[f"{var}_error"] = (other, est, {"units": units, "long_name": f"error estimate of the finest level's "
                                            f"{var}: |{var}_extrapolated - {var}(finest)|, or the last "
-                                           f"difference where no order is observed"})
+                                           f"difference where no order is observed (finest: the finest level "
+                                           f"whose job finished)"})
         ds[f"{var}_order"] = (other, order, {"units": "1",
                                              "long_name": f"observed convergence order of {var} in the spacing"})

@@ -5,9 +5,10 @@ import numpy as np
 
 
 def richardson(spacings, values):
-    """Richardson extrapolation from the three finest levels.
+    """Richardson extrapolation from the three finest levels that have a value.
 
-    spacings h (any unit, decreasing or not), values f(h).  Solves
+    spacings h (any unit, decreasing or not), values f(h); a NaN value (a level whose job failed)
+    is left out, so the estimate is that of the finest level that finished.  Solves
     (f1 - f2)/(f2 - f3) = (h1^p - h2^p)/(h2^p - h3^p) for the order p and
     returns (f_extrapolated, error_estimate = |f_ext - f_finest|, p); p and
     f_ext are NaN when the three values are not monotone (no asymptotic
@@ -15,9 +16,11 @@ def richardson(spacings, values):
     """
     h = np.asarray(spacings, float)
     f = np.asarray(values, float)
+    keep = np.isfinite(f) & np.isfinite(h)
+    h, f = h[keep], f[keep]
     order = np.argsort(-h)  # coarse to fine
     h, f = h[order][-3:], f[order][-3:]
-    if h.size < 3 or not np.all(np.isfinite(f)):
+    if h.size < 3:
         return math.nan, math.nan, math.nan
     d12, d23 = f[0] - f[1], f[1] - f[2]
     if d23 == 0.0 or d12 / d23 <= 0.0:
