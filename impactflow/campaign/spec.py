@@ -34,6 +34,11 @@ HASHED_WHEN_SET = {("target", k) for k in ("strength_model", "intact_cohesion", 
                                                                                          ("run", "allow_unvalidated_rz"),
                                                                                          ("physics", "conductivity")}
 
+#: keys added after campaign identities were first stored: left out of the identity while unset, so
+#: that a campaign folder made before them is still this campaign's (the keys above joined the
+#: identity as None when they were added, and stay in it)
+IDENTITY_WHEN_SET = {("physics", "conductivity")}
+
 
 #: sweep-key aliases and the dimension names campaign.nc uses for them
 ALIASES = {"resolution": ("resolution", "target_particles"), "projectile_cppr": ("resolution", "projectile_cppr"),
@@ -86,6 +91,9 @@ class Campaign:
             base[t][k] = None
         for t, k in IDENTITY_EXCLUDED:
             base.get(t, {}).pop(k, None)
+        for t, k in IDENTITY_WHEN_SET:
+            if base.get(t, {}).get(k, 0) is None:
+                base[t].pop(k)
         return hashlib.sha1(json.dumps([base, [a[0] for a in self.axes], [a[0] for a in self.zip_axes]],
                                        sort_keys=True).encode()).hexdigest()[:16]
 
