@@ -20,6 +20,17 @@ def cubic_lattice(lo, hi, n_per_axis, dim):
     return np.stack([g.ravel() for g in grids], axis=1), step
 
 
+def ring_lattice(dx, n_r, z0, n_z):
+    """An RZ lattice of rings (engine.axis): cell centres r = dx (i + 1/2), i < n_r, and
+    z = z0 + dx (k + 1/2), k < n_z, as (n_r n_z, 2) positions (m), and each ring's volume
+    2 pi r dx^2 (m^3), the mass of a unit density."""
+    r = dx * (np.arange(n_r) + 0.5)
+    z = z0 + dx * (np.arange(n_z) + 0.5)
+    R, Z = np.meshgrid(r, z, indexing="ij")
+    x = np.stack([R.ravel(), Z.ravel()], axis=1)
+    return x, 2.0 * np.pi * x[:, 0] * dx * dx
+
+
 def l1_norm(values, exact, volume):
     """Volume-weighted L1 error: sum |f - f_exact| V / sum V."""
     volume = np.asarray(volume)

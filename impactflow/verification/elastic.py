@@ -21,7 +21,7 @@ from ..engine.particles import Particles
 from ..engine.simulation import Physics, Simulation
 from ..materials import murnaghan
 from ..physics.strength import second_invariant
-from .common import finish
+from .common import finish, ring_lattice
 from .registry import register
 
 WAVE_DEFAULTS = dict(resolution=100, K=1.0, mu=0.3, rho0=1.0, amplitude=1e-4, length=1.0, crossings=1.0,
@@ -146,17 +146,14 @@ def run_wave_rz(params):
     L, R_c, rho0, K, mu = params["length"], params["radius"], params["rho0"], params["K"], params["mu"]
     c_l = math.sqrt((K + 4.0 * mu / 3.0) / rho0)
     dx = L / n
-    r1 = dx * (np.arange(int(round(R_c / dx))) + 0.5)
-    z1 = dx * (np.arange(n) + 0.5)
-    Rg, Zg = np.meshgrid(r1, z1, indexing="ij")
-    x = np.stack([Rg.ravel(), Zg.ravel()], axis=1)
+    n_r = int(round(R_c / dx))
+    x, vol = ring_lattice(dx, n_r, 0.0, n)
     delta = params["amplitude"] * np.exp(-0.5 * ((x[:, 1] - 0.25 * L) / params["width"]) ** 2)
     rho = rho0 * (1.0 + delta)
     v = np.zeros_like(x)
     v[:, 1] = c_l * delta
     mat = murnaghan(K, 1.0, rho0, name="linear-elastic", shear_modulus=mu, yield_stress=1e30 * max(K, 1.0))
-    m = rho0 * dx * dx * 2.0 * np.pi * x[:, 0]
-    p = Particles.create(x, v, m, rho, 0.0, params["hdx"] * dx)
+    p = Particles.create(x, v, rho0 * vol, rho, 0.0, params["hdx"] * dx)
     S = np.zeros((x.shape[0], 3, 3))
     S[:, 0, 0] = S[:, 2, 2] = (2.0 / 3.0) * mu * delta
     S[:, 1, 1] = -(4.0 / 3.0) * mu * delta
@@ -164,7 +161,8 @@ def run_wave_rz(params):
     phys = Physics(dim=2, geometry="rz", kernel=params["kernel"], courant=params["courant"],
                    av_alpha=params["av_alpha"], av_beta=params["av_beta"], strength=True, evolve_h=False)
     sim = Simulation(p, [mat], phys)
-    r_row = r1[np.argmin(np.abs(r1 - 0.2 * R_c))]  # the lattice row nearest r = 0.2 radius
+    r_rows = dx * (np.arange(n_r) + 0.5)
+    r_row = r_rows[np.argmin(np.abs(r_rows - 0.2 * R_c))]  # the lattice row nearest r = 0.2 radius
     rows = {"axis": x[:, 0] < dx, "off_axis": np.abs(x[:, 0] - r_row) < 0.25 * dx}
     times, centres = [], {k: [] for k in rows}
 

@@ -19,7 +19,7 @@ import numpy as np
 from ..engine.particles import Particles
 from ..engine.simulation import Physics, Simulation
 from ..materials import ideal_gas
-from .common import finish, l1_norm
+from .common import finish, l1_norm, ring_lattice
 from .registry import register
 
 DEFAULTS = dict(resolution=50, gamma=5.0 / 3.0, rho0=1.0, v0=1.0, e0=1e-6, t_end=0.6, radius=1.0, evolve_h=False,
@@ -42,15 +42,13 @@ def run(params):
     dx = 1.0 / params["resolution"]
     L = params["radius"]
     n = int(round(L / dx))
-    r1 = dx * (np.arange(n) + 0.5)
-    z1 = dx * (np.arange(-n, n) + 0.5)
-    Rg, Zg = np.meshgrid(r1, z1, indexing="ij")
-    x = np.stack([Rg.ravel(), Zg.ravel()], axis=1)
-    x = x[np.hypot(x[:, 0], x[:, 1]) < L]
+    x, vol = ring_lattice(dx, n, -n * dx, 2 * n)
+    inside = np.hypot(x[:, 0], x[:, 1]) < L
+    x, vol = x[inside], vol[inside]
     R0 = np.hypot(x[:, 0], x[:, 1])
     rho0, v0 = params["rho0"], params["v0"]
     v = -v0 * x / R0[:, None]
-    m = rho0 * dx * dx * 2.0 * np.pi * x[:, 0]
+    m = rho0 * vol
     p = Particles.create(x, v, m, rho0, params["e0"], params["hdx"] * dx)
     phys = Physics(dim=2, geometry="rz", kernel=params["kernel"], courant=params["courant"],
                    evolve_h=params["evolve_h"], av_alpha=params["av_alpha"], av_beta=params["av_beta"], conductivity=params["conductivity"])

@@ -18,7 +18,7 @@ from ..engine.particles import Particles
 from ..engine.simulation import Physics, Simulation
 from ..materials import ideal_gas
 from . import sedov_exact
-from .common import cubic_lattice, finish, l1_norm
+from .common import cubic_lattice, finish, l1_norm, ring_lattice
 from .registry import register
 
 DEFAULTS = dict(resolution=24, dim=3, gamma=5.0 / 3.0, E=1.0, rho0=1.0, e0=1e-8, t_end=0.05, box=1.0,
@@ -41,10 +41,8 @@ def run(params):
     if rz:
         # rings: r in (0, L/2), z in (-L/2, L/2), the 3-D lattice's spacing
         dx = L / params["resolution"]
-        R, Z = np.meshgrid(dx * (np.arange(params["resolution"] // 2) + 0.5),
-                           -0.5 * L + dx * (np.arange(params["resolution"]) + 0.5), indexing="ij")
-        x = np.stack([R.ravel(), Z.ravel()], axis=1)
-        m = rho0 * dx * dx * 2.0 * np.pi * x[:, 0]
+        x, vol = ring_lattice(dx, params["resolution"] // 2, -0.5 * L, params["resolution"])
+        m = rho0 * vol
     else:
         x, dx = cubic_lattice(-0.5 * L, 0.5 * L, params["resolution"], dim)
         m = np.full(x.shape[0], rho0 * dx ** dim)
