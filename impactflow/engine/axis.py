@@ -187,17 +187,20 @@ class AxisExtension:
         self.rho = self._rho[:ne]
         return self
 
-    def fill_state(self, p, P, cs, scale):
-        """rho, e, material, P, cs, the stress scale and S (mirrored: S_rz -> -S_rz) of the extended set."""
+    def fill_state(self, p, P, cs, scale, conduction=False):
+        """rho, P, cs, the stress scale and S (mirrored: S_rz -> -S_rz) of the extended set, and e and
+        the material with ``conduction`` (the artificial conductivity's inputs; else None)."""
         n, g = p.n, self.g
         self.rho[:n] = p.rho
         self.rho[n:] = p.rho[g]
-        self.e = self._e[:self.ne]
-        self.e[:n] = p.e
-        self.e[n:] = p.e[g]
-        self.mat = self._mat[:self.ne]
-        self.mat[:n] = p.mat
-        self.mat[n:] = p.mat[g]
+        self.e = self.mat = None
+        if conduction:
+            self.e = self._e[:self.ne]
+            self.e[:n] = p.e
+            self.e[n:] = p.e[g]
+            self.mat = self._mat[:self.ne]
+            self.mat[:n] = p.mat
+            self.mat[n:] = p.mat[g]
         self.P = self._P[:self.ne]
         self.P[:n] = P
         self.P[n:] = P[g]

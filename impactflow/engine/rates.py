@@ -123,6 +123,7 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
     b1 = box[1] if dim > 1 else 0.0
     b2 = box[2] if dim > 2 else 0.0
     periodic = b0 > 0.0 or b1 > 0.0 or b2 > 0.0
+    conduct = energy is not None and cond_alpha > 0.0
     for k in prange(n):
         i = visit[k]
         rho_i = rho[i]
@@ -139,7 +140,6 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
         de_art_i = 0.0
         de_stress_i = 0.0
         de_cond_i = 0.0
-        conduct = energy is not None and cond_alpha > 0.0
         mu_max_i = 0.0
         acc0 = acc1 = acc2 = 0.0
         # velocity gradient dv^a/dx^b, row a

@@ -352,6 +352,13 @@ class Simulation:
                             p.rho, p.e, p.alpha, p.D13, P, cs)
         return P, cs
 
+    def _conduction_state(self, p):
+        """(e, material, alpha_u) for the pair loop's artificial conductivity; (None, None, 0) when it
+        is off, so that the compiled loop has no conduction branch."""
+        if self.ph.conductivity > 0.0:
+            return p.e, p.mat, self.ph.conductivity
+        return None, None, 0.0
+
     def evaluate_rates(self, p):
         """All time derivatives at state p, into self.rates; returns the pair count."""
         ph = self.ph
@@ -382,13 +389,13 @@ class Simulation:
                            nbr_start, nbr_idx, ph.av_alpha, ph.av_beta, ph.av_eta2,
                            p.S, self.stress_scale, self.corr, self.art, ph.artificial_stress_n,
                            ph.particle_spacing, r["rho"], r["v"], r["e"], self.mu_max, self.gradv,
-                           self.neighbours.order, None, None, None, p.e, p.mat, ph.conductivity)
+                           self.neighbours.order, None, None, None, *self._conduction_state(p))
             else:
                 pair_rates(self.dim, self.kernel, p.x, p.v, p.m, p.rho, p.h, self.P, self.cs, self.box,
                            nbr_start, nbr_idx, ph.av_alpha, ph.av_beta, ph.av_eta2,
                            None, None, None, None, 0.0, 0.0,
                            r["rho"], r["v"], r["e"], self.mu_max, None, self.neighbours.order,
-                           None, None, None, p.e, p.mat, ph.conductivity)
+                           None, None, None, *self._conduction_state(p))
             n_pairs = int(nbr_start[-1])
             if ph.evolve_h:
                 stepping.smoothing_length_rate(self.dim, p.h, p.rho, r["rho"], r["h"])
@@ -442,7 +449,7 @@ class Simulation:
         if ph.strength and self.stress_scale is not None:
             momentum_stress_scale(p.D13, p.alpha, self.stress_scale, p.mat, self.mt.damage_relieves_stress)
             scale = self.stress_scale
-        ax.fill_state(p, self.P, self.cs, scale)
+        ax.fill_state(p, self.P, self.cs, scale, conduction=ph.conductivity > 0.0)
         corr = None
         if ph.strength and self.corr is not None:
             gradient_correction(2, self.kernel, ax.x, ax.mu, ax.rho, ax.h, self.box, nbr_start, nbr_idx,
