@@ -218,7 +218,7 @@ class Recorder:
 
 
 _STATE_FIELDS = ("x", "v", "m", "rho", "e", "h", "mat", "S", "D13", "alpha", "n_active",
-                 "flaw_start", "flaw_eps", "driven")
+                 "flaw_start", "flaw_eps", "driven", "visc_alpha")
 
 
 def _save_restart(path, sim, rec, k_out, wall_s, scene):

@@ -10,7 +10,7 @@ from typing import Optional
 import numpy as np
 
 # fields integrated in time, in the order the integrator visits them
-EVOLVED = ("x", "v", "rho", "e", "h", "S", "D13", "alpha")
+EVOLVED = ("x", "v", "rho", "e", "h", "S", "D13", "alpha", "visc_alpha")
 
 
 @dataclass
@@ -20,8 +20,9 @@ class Particles:
     material index mat, and the optional solid/porous fields: deviatoric
     stress S (N,d,d) Pa, cube root of damage D13, distention alpha, per-
     particle flaw thresholds (CSR: flaw_start, flaw_eps; particle i has
-    flaw_start[i+1] - flaw_start[i] flaws, n_active of them active), and ``driven``,
-    the particles whose velocity is prescribed (pistons, rigid walls)."""
+    flaw_start[i+1] - flaw_start[i] flaws, n_active of them active), ``driven``,
+    the particles whose velocity is prescribed (pistons, rigid walls), and ``visc_alpha``,
+    the artificial viscosity's alpha of the switch (engine.viscosity; None when off)."""
 
     x: np.ndarray
     v: np.ndarray
@@ -37,6 +38,7 @@ class Particles:
     flaw_start: Optional[np.ndarray] = None
     flaw_eps: Optional[np.ndarray] = None
     driven: Optional[np.ndarray] = None
+    visc_alpha: Optional[np.ndarray] = None
     extra: dict = field(default_factory=dict)
 
     @classmethod

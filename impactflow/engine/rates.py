@@ -77,7 +77,7 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
                av_alpha, av_beta, av_eta2,
                stress, stress_scale, grad_corr, art_stress, art_stress_n, art_stress_dp,
                drho, dv, de, mu_max, gradv, visit, ring=None, ring_grad=None, drho_area=None,
-               energy=None, mat=None, cond_alpha=0.0):
+               energy=None, mat=None, cond_alpha=0.0, omega=None, visc_alpha=None, balsara=None):
     """Evaluate the pair sums for every particle.
 
     Reads x (N,d) m, v (N,d) m/s, m kg, rho kg/m^3, h m, P Pa, cs m/s, box (d,)
@@ -117,6 +117,17 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
     mean density.  The pair sum is antisymmetric, so the total energy is unchanged.  Only pairs
     of one material conduct: across an interface (iron on basalt) e differs by the materials'
     energy scales at equal pressure, and heat flow there would move the contact.
+
+    Grad-h SPH (Springel & Hernquist 2002; Price 2012, J. Comput. Phys. 231, 759, eqs. 34-37),
+    when ``omega`` (N,) is given (h and rho from `engine.gradh`, hydro only): the pressure force
+    uses each side's own kernel, -sum_j m_j (P_i/(Omega_i rho_i^2) grad W(h_i)
+    + P_j/(Omega_j rho_j^2) grad W(h_j)), drho is the time derivative of the summation density,
+    (1/Omega_i) sum_j m_j v_ij . grad W(h_i), and de = P_i/rho_i^2 drho (so energy stays exactly
+    conserved); viscosity and conductivity use the mean of the two kernel gradients.
+
+    Viscosity switch (Morris & Monaghan 1997, `engine.viscosity`), when ``visc_alpha`` (N,) is
+    given: Pi_ij uses alpha_ij = (alpha_i + alpha_j)/2 and beta_ij = av_beta alpha_ij/av_alpha;
+    ``balsara`` (N,) multiplies Pi_ij by (f_i + f_j)/2 (Balsara 1995 shear limiter).
     """
     n = x.shape[0]
     b0 = box[0]
@@ -131,6 +142,10 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
         cs_i = cs[i]
         ring_i = 1.0 if ring is None else ring[i]
         p_rho2_i = P[i] / (rho_i * rho_i)
+        # the pressure force's P_i/rho_i^2 (with grad-h: over Omega_i; the energy keeps p_rho2_i)
+        force_i = p_rho2_i if omega is None else p_rho2_i / omega[i]
+        av_a_i = av_alpha if visc_alpha is None else visc_alpha[i]
+        bal_i = 1.0 if balsara is None else balsara[i]
         drho_area_i = 0.0
         ring_grad_i = 0.0
         xi0, xi1, xi2 = _vec3(x, i, dim)
@@ -170,8 +185,20 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
             vdotx = dv0 * dx0 + dv1 * dx1 + dv2 * dx2
             r = math.sqrt(r2)
             h_ij = 0.5 * (h_i + h[j])
-            w, dw = kernel_w_dw(kernel, dim, r, h_ij)
-            f = dw / r if r > 0.0 else 0.0
+            if omega is None:
+                w, dw = kernel_w_dw(kernel, dim, r, h_ij)
+                f = dw / r if r > 0.0 else 0.0
+                f_i = f
+                f_j = f
+            else:
+                # grad-h: each side's own kernel; the mean gradient for viscosity and conduction
+                _, dw_i = kernel_w_dw(kernel, dim, r, h_i)
+                _, dw_j = kernel_w_dw(kernel, dim, r, h[j])
+                dw = 0.5 * (dw_i + dw_j)
+                w = 0.0
+                f_i = dw_i / r if r > 0.0 else 0.0
+                f_j = dw_j / r if r > 0.0 else 0.0
+                f = 0.5 * (f_i + f_j)
             gr0 = f * dx0
             gr1 = f * dx1
             gr2 = f * dx2
@@ -185,14 +212,20 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
                 drho_area_i += (m[j] / ring_j) * f * vdotx
                 ring_grad_i += 2.0 * (m_j / rho_j) * gr0
             vgrad = f * vdotx
-            drho_i += m_j * vgrad
+            drho_i += m_j * (vgrad if omega is None else f_i * vdotx)
             # Monaghan & Gingold (1983) artificial viscosity
             pi_ij = 0.0
             if vdotx < 0.0:
                 mu_ij = h_ij * vdotx / (r2 + av_eta2 * h_ij * h_ij)
                 rho_ij = 0.5 * (rho_i + rho_j)
                 c_ij = 0.5 * (cs_i + cs[j])
-                pi_ij = (-av_alpha * c_ij * mu_ij + av_beta * mu_ij * mu_ij) / rho_ij
+                if visc_alpha is None:
+                    pi_ij = (-av_alpha * c_ij * mu_ij + av_beta * mu_ij * mu_ij) / rho_ij
+                else:
+                    a_ij = 0.5 * (av_a_i + visc_alpha[j])
+                    pi_ij = a_ij * (-c_ij * mu_ij + (av_beta / av_alpha) * mu_ij * mu_ij) / rho_ij
+                if balsara is not None:
+                    pi_ij *= 0.5 * (bal_i + balsara[j])
                 if -mu_ij > mu_max_i:
                     mu_max_i = -mu_ij
             de_visc_i += 0.5 * m_j * pi_ij * vgrad
@@ -201,10 +234,17 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
                     rho_c = 0.5 * (rho_i + rho_j)
                     vsig_u = math.sqrt(abs(P[i] - P[j]) / rho_c)
                     de_cond_i += cond_alpha * m_j * vsig_u * (energy[i] - energy[j]) / rho_c * dw
-            iso = m_j * (p_rho2_i + P[j] / (rho_j * rho_j) + pi_ij)
-            acc0 -= iso * gr0
-            acc1 -= iso * gr1
-            acc2 -= iso * gr2
+            if omega is None:
+                iso = m_j * (p_rho2_i + P[j] / (rho_j * rho_j) + pi_ij)
+                acc0 -= iso * gr0
+                acc1 -= iso * gr1
+                acc2 -= iso * gr2
+            else:
+                # m_j (P_i/(Omega_i rho_i^2) f_i + P_j/(Omega_j rho_j^2) f_j + Pi_ij f) dx
+                iso = m_j * (force_i * f_i + P[j] / (rho_j * rho_j * omega[j]) * f_j + pi_ij * f)
+                acc0 -= iso * dx0
+                acc1 -= iso * dx1
+                acc2 -= iso * dx2
             if stress is not None:
                 sc_j = 1.0 if stress_scale is None else stress_scale[j]
                 t00, t01, t02, t10, t11, t12, t20, t21, t22 = _ten3(stress, j, dim, sc_j / (rho_j * rho_j))
@@ -248,6 +288,8 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
                 g20 -= c2 * gr0
                 g21 -= c2 * gr1
                 g22 -= c2 * gr2
+        if omega is not None:
+            drho_i /= omega[i]
         drho[i] = drho_i
         if ring is not None:
             drho_area[i] = drho_area_i

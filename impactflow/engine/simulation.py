@@ -27,9 +27,11 @@ from .boundary import damp
 from .kernels import KERNEL_NAMES
 from .neighbours import NeighbourSearch
 from .particles import EVOLVED, Particles
+from .gradh import GRADH_SEARCH, gradh_density
 from .porous import PorosityTable, distention_rates, project_distention
 from .rates import gradient_correction, pair_rates, summation_density
 from .solid import artificial_stress, momentum_stress_scale, solid_project, solid_rates
+from .viscosity import balsara_factors, clamp_alpha, switch_rates
 
 #: largest sigma_max dt of the absorbing layer's explicit drag (engine.boundary)
 DAMPING_DT_FRACTION = 0.5
@@ -91,6 +93,17 @@ class Physics:
     geometry: str = "cartesian"
     # artificial conductivity alpha_u (Price 2008; engine.rates.pair_rates); 0: off (the default)
     conductivity: float = 0.0
+    # grad-h SPH (engine.gradh): h and the summation density solved together, rho h^d = m h_eta^d,
+    # with the Omega terms; needs density = 'summation', evolve_h, no strength, cartesian.
+    # h_eta: 0 = the median of h (rho/m)^(1/d) of the initial state
+    grad_h: bool = False
+    h_eta: float = 0.0
+    # viscosity switch (engine.viscosity, Morris & Monaghan 1997): alpha per particle in
+    # [av_alpha_min, av_alpha], decaying on h/(av_decay c); balsara: the shear limiter
+    av_switch: bool = False
+    av_alpha_min: float = 0.1
+    av_decay: float = 0.1
+    balsara: bool = False
 
     def active(self):
         """Human-readable list of what runs and what is left out."""
@@ -272,9 +285,66 @@ class Simulation:
             raise ValueError(f"physics.density must be 'continuity' or 'summation' (got {physics.density!r})")
         self.summation = physics.density == "summation"
         self.fields = [f for f in particles.evolved() if not (self.summation and f == "rho")]
+        self._setup_gas_core(particles)
         self.h_max = physics.h_max if physics.h_max is not None else (
             physics.h_max_factor * float(particles.h.max()) if n else np.inf)
         self.h_cap = None if h_cap is None else np.ascontiguousarray(h_cap, np.float64)
+
+    def _setup_gas_core(self, p):
+        """Grad-h (engine.gradh) and the viscosity switch (engine.viscosity): their checks and arrays."""
+        ph, n, d = self.ph, p.n, self.dim
+        self.omega = None
+        self.balsara = None
+        self.gradv_hydro = None
+        if ph.grad_h:
+            why = [w for w, bad in (("density = 'summation'", not self.summation), ("evolve_h", not ph.evolve_h),
+                                    ("no strength", ph.strength), ("cartesian geometry", self.rz)) if bad]
+            if why:
+                raise ValueError("physics.grad_h needs " + ", ".join(why))
+            if ph.h_eta > 0.0:
+                self.h_eta = float(ph.h_eta)
+            else:
+                self.h_eta = float(np.median(p.h * (p.rho / p.m) ** (1.0 / d))) if n else 1.0
+            self.omega = np.ones(n)
+        if ph.av_switch or ph.balsara:
+            if self.rz:
+                raise ValueError("physics.av_switch and physics.balsara are not available in RZ geometry")
+        if ph.av_switch:
+            if not (0.0 <= ph.av_alpha_min <= ph.av_alpha and ph.av_alpha > 0.0 and ph.av_decay > 0.0):
+                raise ValueError(f"physics.av_switch needs 0 <= av_alpha_min ({ph.av_alpha_min}) <= av_alpha "
+                                 f"({ph.av_alpha}), av_alpha > 0 and av_decay > 0 ({ph.av_decay})")
+            if p.visc_alpha is None:
+                p.visc_alpha = np.full(n, float(ph.av_alpha))  # every particle starts fully viscous
+            self.half.visc_alpha = p.visc_alpha.copy()
+            self.rates["visc_alpha"] = np.zeros(n)
+            self.fields = [f for f in p.evolved() if not (self.summation and f == "rho")]
+        elif p.visc_alpha is not None:
+            p.visc_alpha = None
+            self.half.visc_alpha = None
+            self.fields = [f for f in p.evolved() if not (self.summation and f == "rho")]
+        if ph.balsara:
+            self.balsara = np.ones(n)
+            if not ph.strength:
+                self.gradv_hydro = np.zeros((n, d, d))
+
+    def _gradh_density(self, p):
+        """Solve h and rho of p together (engine.gradh), building the neighbour lists with
+        GRADH_SEARCH x h and rebuilding while a solved h outgrows them; returns the lists."""
+        for attempt in range(6):
+            h_built = p.h * GRADH_SEARCH
+            nbr_start, nbr_idx = self._neighbour_lists(p, h=h_built)
+            flags = gradh_density(self.dim, self.kernel, p.x, p.m, p.h, self.h_eta, self.box, nbr_start,
+                                  nbr_idx, self.neighbours.order, h_built, p.rho, self.omega)
+            if flags >= 1_000_000_000:
+                k = int(np.argmin(self.omega))
+                raise SimulationError(
+                    f"grad-h: h and rho did not converge for {flags // 1_000_000_000} particles at step "
+                    f"{self.stats.steps}, t = {self.time:.6g} s (e.g. particle {k}: h = {p.h[k]:.4g} m, "
+                    f"Omega = {self.omega[k]:.4g})")
+            if flags == 0:
+                return nbr_start, nbr_idx
+        raise SimulationError(f"grad-h: smoothing lengths still growing after 6 neighbour searches at step "
+                              f"{self.stats.steps}, t = {self.time:.6g} s")
 
     def _setup_porosity(self, p):
         """Per-material alpha(rho) tables and crush rows; alpha starts at each material's alpha_0."""
@@ -369,10 +439,13 @@ class Simulation:
         if self.rz:
             n_pairs = self._pair_loops_rz(p, t0)
         else:
-            nbr_start, nbr_idx = self._neighbour_lists(p)
+            if ph.grad_h:
+                nbr_start, nbr_idx = self._gradh_density(p)
+            else:
+                nbr_start, nbr_idx = self._neighbour_lists(p)
             t1 = time.perf_counter()
             phase["neighbours"] += t1 - t0
-            if self.summation:
+            if self.summation and not ph.grad_h:
                 summation_density(self.dim, self.kernel, p.x, p.m, p.h, self.box, nbr_start, nbr_idx, p.rho,
                                   self.neighbours.order)
             stepping.update_eos(p.mat, self.mt.eos_kind, self.mt.eos_params, self.mt.tension_rho_min,
@@ -389,13 +462,22 @@ class Simulation:
                            nbr_start, nbr_idx, ph.av_alpha, ph.av_beta, ph.av_eta2,
                            p.S, self.stress_scale, self.corr, self.art, ph.artificial_stress_n,
                            ph.particle_spacing, r["rho"], r["v"], r["e"], self.mu_max, self.gradv,
-                           self.neighbours.order, None, None, None, *self._conduction_state(p))
+                           self.neighbours.order, None, None, None, *self._conduction_state(p),
+                           None, p.visc_alpha, self.balsara)
+                gradv = self.gradv
             else:
                 pair_rates(self.dim, self.kernel, p.x, p.v, p.m, p.rho, p.h, self.P, self.cs, self.box,
                            nbr_start, nbr_idx, ph.av_alpha, ph.av_beta, ph.av_eta2,
                            None, None, None, None, 0.0, 0.0,
-                           r["rho"], r["v"], r["e"], self.mu_max, None, self.neighbours.order,
-                           None, None, None, *self._conduction_state(p))
+                           r["rho"], r["v"], r["e"], self.mu_max, self.gradv_hydro, self.neighbours.order,
+                           None, None, None, *self._conduction_state(p),
+                           self.omega, p.visc_alpha, self.balsara)
+                gradv = self.gradv_hydro
+            if self.balsara is not None:  # the next evaluation's shear limiter
+                balsara_factors(self.dim, gradv, self.cs, p.h, self.balsara)
+            if ph.av_switch:
+                switch_rates(p.h, self.cs, p.rho, r["rho"], p.visc_alpha, ph.av_alpha_min, ph.av_alpha,
+                             ph.av_decay, r["visc_alpha"])
             n_pairs = int(nbr_start[-1])
             if ph.evolve_h:
                 stepping.smoothing_length_rate(self.dim, p.h, p.rho, r["rho"], r["h"])
@@ -573,6 +655,8 @@ class Simulation:
         if self.rho_floor > 0.0 and not self.summation:
             # debris expanded past the floor keeps the floor density (docs/physics.md section 7's X_min for rho)
             stepping.clamp_array(p.rho, self.rho_floor, np.inf)
+        if p.visc_alpha is not None:
+            clamp_alpha(p.visc_alpha, self.ph.av_alpha_min, self.ph.av_alpha)
         if self.box.any():
             stepping.wrap_periodic(p.x, self.box)
         if self.rz:
@@ -627,14 +711,20 @@ class Simulation:
         """Make the derived fields of the current state current: P and cs (and
         rho in summation mode), which the step leaves at the mid-step state."""
         p = self.p
-        if self.summation:
+        if self.ph.grad_h:
+            self._gradh_density(p)
+        elif self.summation:
             self._summation_density(p)
         stepping.update_eos(p.mat, self.mt.eos_kind, self.mt.eos_params, self.mt.tension_rho_min,
                             p.rho, p.e, p.alpha, p.D13, self.P, self.cs)
 
     def set_summation_density(self):
-        """Replace rho by the SPH summation density of the current positions."""
-        self._summation_density(self.p)
+        """Replace rho by the SPH summation density of the current positions (with grad-h: h and
+        rho solved together)."""
+        if self.ph.grad_h:
+            self._gradh_density(self.p)
+        else:
+            self._summation_density(self.p)
         self._have_rates = False
 
     def _summation_density(self, p):

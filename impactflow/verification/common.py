@@ -31,6 +31,24 @@ def ring_lattice(dx, n_r, z0, n_z):
     return x, 2.0 * np.pi * x[:, 0] * dx * dx
 
 
+#: the SPH core's switches, as verification parameters (engine.simulation.Physics): density
+#: 'continuity' or 'summation'; grad_h (engine.gradh, summation only); av_switch (engine.viscosity,
+#: Morris & Monaghan 1997, alpha in [av_alpha_min, av_alpha]); balsara (shear limiter)
+GAS_CORE_KEYS = ("density", "grad_h", "av_switch", "av_alpha_min", "balsara")
+
+
+def gas_core_physics(params):
+    """The Physics keywords of the GAS_CORE_KEYS a problem's parameters carry (0/1 as booleans)."""
+    out = {}
+    for key in GAS_CORE_KEYS:
+        if key in params:
+            value = params[key]
+            out[key] = bool(value) if key in ("grad_h", "av_switch", "balsara") else value
+    if out.get("grad_h") and "hdx" in params:
+        out["h_eta"] = float(params["hdx"])
+    return out
+
+
 def l1_norm(values, exact, volume):
     """Volume-weighted L1 error: sum |f - f_exact| V / sum V."""
     volume = np.asarray(volume)

@@ -11,11 +11,12 @@ import numpy as np
 from ..engine.particles import Particles
 from ..engine.simulation import Physics, Simulation
 from ..materials import ideal_gas
-from .common import finish, l1_norm
+from .common import finish, gas_core_physics, l1_norm
 from .registry import register
 
 DEFAULTS = dict(resolution=200, gamma=5.0 / 3.0, rho0=1.0, v0=1.0, e0=1e-6, t_end=0.6, length=1.0, evolve_h=False,
-                hdx=1.5, courant=0.3, av_alpha=1.0, av_beta=2.0, kernel="cubic", conductivity=0.0)
+                hdx=1.5, courant=0.3, av_alpha=1.0, av_beta=2.0, kernel="cubic", conductivity=0.0,
+                density="continuity", grad_h=False, av_switch=False, av_alpha_min=0.1, balsara=False)
 
 
 def exact(x, t, params):
@@ -39,7 +40,8 @@ def run(params):
     v = -params["v0"] * np.sign(x)
     p = Particles.create(x[:, None], v[:, None], rho0 * dx, rho0, params["e0"], params["hdx"] * dx)
     phys = Physics(dim=1, kernel=params["kernel"], courant=params["courant"], evolve_h=params["evolve_h"],
-                   av_alpha=params["av_alpha"], av_beta=params["av_beta"], conductivity=params["conductivity"])
+                   av_alpha=params["av_alpha"], av_beta=params["av_beta"], conductivity=params["conductivity"],
+                   **gas_core_physics(params))
     sim = Simulation(p, [ideal_gas(params["gamma"], rho0)], phys)
     sim.run(params["t_end"])
     x = sim.p.x[:, 0]

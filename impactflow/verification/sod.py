@@ -2,27 +2,46 @@
 
 Left (rho, P, v) = (1, 1, 0), right (0.125, 0.1, 0), interface at x = 0.5 on
 [0, 1], gamma = 1.4, end time 0.2, equal-mass particles. ``resolution`` is
-the number of particles in [0, 1]; the tube is periodic on [0, 2) with a
-mirror interface at 2 - x0 (errors are measured on [0, 1] only).
+the number of particles in [0, 1]; the tube is periodic, with a
+mirror interface beyond x = 1 (errors are measured on [0, 1] only).
 """
 import numpy as np
 
 from ..engine.particles import Particles
 from ..engine.simulation import Physics, Simulation
 from ..materials import ideal_gas
-from .common import finish, l1_norm
+from .common import finish, gas_core_physics, l1_norm
 from .registry import register
 from .riemann import sample
 
 DEFAULTS = dict(resolution=400, gamma=1.4, rho_left=1.0, P_left=1.0, v_left=0.0,
                 rho_right=0.125, P_right=0.1, v_right=0.0, x_interface=0.5, t_end=0.2,
-                smoothing=1.0, hdx=1.5, evolve_h=True, courant=0.3, av_alpha=1.0, av_beta=2.0, kernel="cubic", conductivity=0.0)
+                smoothing=1.0, hdx=1.5, evolve_h=True, courant=0.3, av_alpha=1.0, av_beta=2.0, kernel="cubic", conductivity=0.0,
+                density="continuity", grad_h=False, av_switch=False, av_alpha_min=0.1, balsara=False)
+
+
+def tube(params):
+    """(x1, L): the mirror interface and the periodic tube's length (m).  The mirror's shock,
+    moving left, stops MARGIN short of x = 1 at t_end, and its rarefaction, moving right and
+    wrapping round, stops MARGIN short of x = 0 (wave speeds from the exact solution); MARGIN is
+    0.05 plus two right-hand kernel supports.  Sod: x1 = 1.40, L = 1.69 at resolution 400."""
+    x0 = params["x_interface"]
+    left = (params["rho_left"], params["v_left"], params["P_left"])
+    right = (params["rho_right"], params["v_right"], params["P_right"])
+    waves = sample(np.array([x0]), params["t_end"], x0, left, right, params["gamma"])[3]
+    right_spacing = (params["rho_left"] * x0 + params["rho_right"] * (1.0 - x0)) / (
+        params["resolution"] * params["rho_right"])
+    margin = 0.05 + 4.0 * params["hdx"] * right_spacing
+    fastest_right = max(max(waves.values()), x0) - x0
+    fastest_left = x0 - min(min(waves.values()), x0)
+    x1 = 1.0 + fastest_right + margin
+    return x1, x1 + fastest_left + margin
 
 
 def setup(params):
-    """Equal-mass particles on a periodic tube [0, 2): the left state on
-    [0, x0) and [1 + (1 - x0), 2), the right state between, so the tube has no
-    free ends and the mirror interface's waves stay outside [0, 1] until t_end.
+    """Equal-mass particles on a periodic tube [0, L): the left state on
+    [0, x0) and [x1, L), the right state between, so the tube has no free ends
+    and the mirror interface's waves stay outside [0, 1] until t_end (`tube`).
     The jumps are smoothed over ``smoothing`` right-hand spacings (a tanh
     profile, usual for SPH shock tubes); particles sit at equal-mass steps of
     that profile, densities are the SPH sums and energies give each particle
@@ -32,7 +51,7 @@ def setup(params):
     rl, rr = params["rho_left"], params["rho_right"]
     mass_unit = (rl * x0 + rr * (1.0 - x0)) / params["resolution"]
     width = max(params["smoothing"] * mass_unit / rr, 1e-12)
-    x1 = 2.0 - x0  # mirror interface
+    x1, length = tube(params)
 
     def blend(left, right, x):
         # left state outside (x0, x1), right state inside, both jumps smoothed
@@ -41,7 +60,7 @@ def setup(params):
         inside = s0 * s1
         return left + (right - left) * inside
 
-    grid = np.linspace(0.0, 2.0, 400001)
+    grid = np.linspace(0.0, length, 400001)
     dens = blend(rl, rr, grid)
     cum = np.concatenate([[0.0], np.cumsum(0.5 * (dens[1:] + dens[:-1]) * np.diff(grid))])
     n = int(round(cum[-1] / mass_unit))
@@ -53,7 +72,8 @@ def setup(params):
     h = params["hdx"] * mass / rho
     p = Particles.create(x[:, None], v[:, None], mass, rho, 0.0, h)
     phys = Physics(dim=1, kernel=params["kernel"], courant=params["courant"], evolve_h=params["evolve_h"],
-                   av_alpha=params["av_alpha"], av_beta=params["av_beta"], box=(2.0,), conductivity=params["conductivity"])
+                   av_alpha=params["av_alpha"], av_beta=params["av_beta"], box=(length,), conductivity=params["conductivity"],
+                   **gas_core_physics(params))
     sim = Simulation(p, [ideal_gas(g, rl)], phys)
     sim.set_summation_density()
     p.e[:] = P / ((g - 1.0) * p.rho)

@@ -1,0 +1,62 @@
+"""Artificial-viscosity switch: a per-particle alpha that rises in shocks and decays behind them.
+
+Morris & Monaghan (1997, J. Comput. Phys. 136, 41), with the source of Rosswog, Davies,
+Thielemann & Piran (2000), which keeps alpha below alpha_max:
+
+    d alpha_i/dt = -(alpha_i - alpha_min) / tau_i + max(-div v_i, 0) (alpha_max - alpha_i),
+    tau_i = h_i / (decay c_i),
+
+with div v_i = -(d rho_i/dt)/rho_i (the continuity sum; 1/s).  alpha is a time-integrated
+particle field (`Particles.visc_alpha`), and `engine.rates.pair_rates` uses
+alpha_ij = (alpha_i + alpha_j)/2 with beta_ij = beta alpha_ij/alpha_max.
+
+Balsara (1995, J. Comput. Phys. 121, 357) shear limiter: f_i = |div v| / (|div v| + |curl v|
++ BALSARA_EPS c_i/h_i), from the velocity gradient of the previous rate evaluation (half a step
+old: the pair loop that computes it is the one that applies the factor).  In 1-D there is no
+curl and f is 1 wherever the flow is compressed faster than BALSARA_EPS c/h.
+"""
+import math
+
+from numba import njit, prange
+
+#: Balsara's noise floor, in units of c/h
+BALSARA_EPS = 1e-4
+
+
+@njit(cache=True, parallel=True)
+def switch_rates(h, cs, rho, drho, visc_alpha, alpha_min, alpha_max, decay, out):
+    """d alpha/dt (1/s) of every particle into out (see the module docstring)."""
+    for i in prange(h.shape[0]):
+        compression = drho[i] / rho[i]  # = -div v (1/s)
+        source = compression * (alpha_max - visc_alpha[i]) if compression > 0.0 else 0.0
+        out[i] = source - (visc_alpha[i] - alpha_min) * decay * cs[i] / h[i]
+
+
+@njit(cache=True, parallel=True)
+def balsara_factors(dim, gradv, cs, h, out):
+    """Balsara's f_i in [0, 1] from gradv[i, a, b] = dv^a/dx^b (1/s), into out."""
+    for i in prange(h.shape[0]):
+        div = 0.0
+        for a in range(dim):
+            div += gradv[i, a, a]
+        curl2 = 0.0
+        if dim > 1:
+            c = gradv[i, 1, 0] - gradv[i, 0, 1]
+            curl2 += c * c
+        if dim > 2:
+            c = gradv[i, 2, 1] - gradv[i, 1, 2]
+            curl2 += c * c
+            c = gradv[i, 0, 2] - gradv[i, 2, 0]
+            curl2 += c * c
+        ad = abs(div)
+        out[i] = ad / (ad + math.sqrt(curl2) + BALSARA_EPS * cs[i] / h[i])
+
+
+@njit(cache=True, parallel=True)
+def clamp_alpha(visc_alpha, alpha_min, alpha_max):
+    """Keep alpha in [alpha_min, alpha_max] after an update."""
+    for i in prange(visc_alpha.shape[0]):
+        if visc_alpha[i] < alpha_min:
+            visc_alpha[i] = alpha_min
+        elif visc_alpha[i] > alpha_max:
+            visc_alpha[i] = alpha_max
