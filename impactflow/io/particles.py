@@ -59,6 +59,9 @@ def particles_dataset(p, P=None, extra=None, attrs=None, geometry="cartesian", t
         dv["P"] = ("particle", np.asarray(P), {"units": "Pa", "long_name": "pressure"})
     if p.alpha is not None:
         dv["alpha"] = ("particle", p.alpha, {"units": "1", "long_name": "distention rho_s/rho"})
+    if p.visc_alpha is not None:
+        dv["av_alpha"] = ("particle", p.visc_alpha, {"units": "1", "long_name": "artificial viscosity alpha "
+                                                                              "(the switch's, engine.viscosity)"})
     if p.D13 is not None:
         dv["damage"] = ("particle", p.D13 ** 3, {"units": "1", "long_name": "damage D"})
     if p.S is not None:

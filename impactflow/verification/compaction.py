@@ -35,12 +35,12 @@ from ..engine.simulation import Physics, Simulation
 from ..materials import get, porous
 from ..physics.porosity import CrushCurve
 from . import compaction_exact
-from .common import finish
+from .common import finish, gas_core_physics
 from .registry import register
 
 DEFAULTS = dict(resolution=400, alpha0=1.275, piston_velocity=458.0, P_e=8.0e7, P_s=7.0e8, t_end=3.5e-6,
                 hdx=1.3, piston_layers=6, density="continuity", courant=0.3, av_alpha=1.0, av_beta=2.0, domain_factor=1.25,
-                evolution="alpha_rho")
+                evolution="alpha_rho", av_switch=False)
 
 
 def _crossing(x, f, level, from_right):
@@ -79,8 +79,8 @@ def run(params):
     v = np.where(x < 0.0, u_p, 0.0)
     p = Particles.create(x[:, None], v[:, None], rho0 * dx, rho0, 0.0, params["hdx"] * dx)
     p.driven = x < 0.0
-    phys = Physics(dim=1, porosity=mat.has_porosity, evolve_h=False, courant=params["courant"], density=params["density"],
-                   av_alpha=params["av_alpha"], av_beta=params["av_beta"])
+    phys = Physics(dim=1, porosity=mat.has_porosity, evolve_h=False, courant=params["courant"],
+                   av_alpha=params["av_alpha"], av_beta=params["av_beta"], **gas_core_physics(params))
     sim = Simulation(p, [mat], phys, v_drive=v[:, None].copy())
     sim.run(t_end)
 

@@ -21,11 +21,11 @@ from ..engine.particles import Particles
 from ..engine.simulation import Physics, Simulation
 from ..materials import murnaghan
 from ..physics.strength import second_invariant
-from .common import finish, ring_lattice
+from .common import finish, gas_core_physics, ring_lattice
 from .registry import register
 
 WAVE_DEFAULTS = dict(resolution=100, K=1.0, mu=0.3, rho0=1.0, amplitude=1e-4, length=1.0, crossings=1.0,
-                     hdx=2.0, courant=0.3, av_alpha=1.0, av_beta=2.0, kernel="cubic")
+                     hdx=2.0, courant=0.3, av_alpha=1.0, av_beta=2.0, kernel="cubic", av_switch=False)
 
 
 @register("elastic-wave", "1-D longitudinal elastic wave in a periodic bar; speed vs sqrt((K + 4 mu/3)/rho)",
@@ -44,7 +44,7 @@ def run_wave(params):
     p = Particles.create(x[:, None], v[:, None], rho0 * dx, rho, 0.0, params["hdx"] * dx)
     p.S = (-(4.0 / 3.0) * mu * strain).reshape(n, 1, 1).copy()  # S_xx = 4/3 mu eps_xx, eps_xx = -delta
     phys = Physics(dim=1, kernel=params["kernel"], courant=params["courant"], av_alpha=params["av_alpha"],
-                   av_beta=params["av_beta"], box=(L,), strength=True, evolve_h=False)
+                   av_beta=params["av_beta"], box=(L,), strength=True, evolve_h=False, **gas_core_physics(params))
     sim = Simulation(p, [mat], phys)
     times, phases = [], []
 
@@ -64,7 +64,7 @@ def run_wave(params):
 
 
 ROT_DEFAULTS = dict(resolution=20, radius=1.0, omega=1.0, rho0=1.0, K=1.0, mu=1.0, S_xx=1e-3, S_xy=5e-4,
-                    turns=1.0, steps_per_turn=400, hdx=1.3, kernel="cubic")
+                    turns=1.0, steps_per_turn=400, hdx=1.3, kernel="cubic", av_switch=False, balsara=False)
 
 
 @register("rotation", "rigidly rotating pre-stressed 2-D disk: S co-rotates and J2 is conserved (Jaumann terms)",
@@ -86,7 +86,7 @@ def run_rotation(params):
                          params["hdx"] * dx)
     p.S = np.repeat(S0[None], n, axis=0)
     sim = Simulation(p, [mat], Physics(dim=2, kernel=params["kernel"], strength=True, gradient_correction=True,
-                                       evolve_h=False))
+                                       evolve_h=False, **gas_core_physics(params)))
     period = 2.0 * math.pi / w
     nsteps = int(params["steps_per_turn"] * params["turns"])
     dt = params["turns"] * period / nsteps

@@ -18,12 +18,12 @@ from ..engine.particles import Particles
 from ..engine.simulation import Physics, Simulation
 from ..materials import ideal_gas
 from . import sedov_exact
-from .common import cubic_lattice, finish, l1_norm, ring_lattice
+from .common import cubic_lattice, finish, gas_core_physics, l1_norm, ring_lattice
 from .registry import register
 
 DEFAULTS = dict(resolution=24, dim=3, gamma=5.0 / 3.0, E=1.0, rho0=1.0, e0=1e-8, t_end=0.05, box=1.0,
                 hdx=1.3, density="summation", courant=0.3, av_alpha=1.0, av_beta=2.0, kernel="cubic", bins=40,
-                geometry="cartesian", conductivity=0.0)
+                geometry="cartesian", conductivity=0.0, grad_h=False, av_switch=False, av_alpha_min=0.1, balsara=False)
 
 
 @register("sedov", "Sedov-Taylor point blast (3-D, 2-D with dim=2, or 3-D in RZ with geometry=rz), gamma 5/3, "
@@ -53,8 +53,9 @@ def run(params):
     e = np.full(n, params["e0"])
     e += params["E"] * w / np.sum(m * w)
     p = Particles.create(x, np.zeros((n, x.shape[1])), m, rho0, e, h)
-    phys = Physics(dim=x.shape[1], kernel=params["kernel"], courant=params["courant"], density=params["density"],
-                   av_alpha=params["av_alpha"], av_beta=params["av_beta"], geometry=params["geometry"], conductivity=params["conductivity"])
+    phys = Physics(dim=x.shape[1], kernel=params["kernel"], courant=params["courant"],
+                   av_alpha=params["av_alpha"], av_beta=params["av_beta"], geometry=params["geometry"],
+                   conductivity=params["conductivity"], **gas_core_physics(params))
     sim = Simulation(p, [ideal_gas(params["gamma"], rho0)], phys)
     _, mom0, energy0 = sim.totals()
     sim.run(params["t_end"])

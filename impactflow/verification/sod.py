@@ -16,8 +16,8 @@ from .riemann import sample
 
 DEFAULTS = dict(resolution=400, gamma=1.4, rho_left=1.0, P_left=1.0, v_left=0.0,
                 rho_right=0.125, P_right=0.1, v_right=0.0, x_interface=0.5, t_end=0.2,
-                smoothing=1.0, hdx=1.5, evolve_h=True, courant=0.3, av_alpha=1.0, av_beta=2.0, kernel="cubic", conductivity=0.0,
-                density="continuity", grad_h=False, av_switch=False, av_alpha_min=0.1, balsara=False)
+                smoothing=0.0, hdx=2.0, evolve_h=True, courant=0.3, av_alpha=1.0, av_beta=2.0, kernel="cubic", conductivity=0.0,
+                density="summation", grad_h=True, av_switch=True, av_alpha_min=0.1, balsara=False)
 
 
 def tube(params):
@@ -42,10 +42,11 @@ def setup(params):
     """Equal-mass particles on a periodic tube [0, L): the left state on
     [0, x0) and [x1, L), the right state between, so the tube has no free ends
     and the mirror interface's waves stay outside [0, 1] until t_end (`tube`).
-    The jumps are smoothed over ``smoothing`` right-hand spacings (a tanh
-    profile, usual for SPH shock tubes); particles sit at equal-mass steps of
-    that profile, densities are the SPH sums and energies give each particle
-    the (smoothed) pressure."""
+    The jumps are sharp by default; ``smoothing`` > 0 smooths them over that many right-hand
+    spacings (a tanh profile; 1 was the default until 2026-12-17, and with equal masses it spreads
+    the jump over 8 left-hand spacings: L1(rho) 0.0068 instead of 0.0027 at 800).  Particles sit at
+    equal-mass steps of the profile, densities are the SPH sums and energies give each particle the
+    (smoothed) pressure."""
     g = params["gamma"]
     x0 = params["x_interface"]
     rl, rr = params["rho_left"], params["rho_right"]
@@ -93,8 +94,12 @@ def run(params):
     rho_ex, v_ex, P_ex, waves = sample(x[inside], sim.time, params["x_interface"], left, right, params["gamma"])
     vol = p.m[inside] / p.rho[inside]
     _, _, E1 = sim.totals()
+    # the inner 80 % of [0, 1]: the window of PySPH's Sod error (shared/bench/pysph_sod_l1.py, |x| <= 0.4
+    # of its [-0.5, 0.5] tube), for the side-by-side work-precision comparison
+    inner = (x[inside] >= 0.1) & (x[inside] <= 0.9)
     errors = dict(
         l1_rho=l1_norm(p.rho[inside], rho_ex, vol),
+        l1_rho_inner=l1_norm(p.rho[inside][inner], rho_ex[inner], vol[inner]),
         l1_P=l1_norm(sim.P[inside], P_ex, vol),
         l1_v=l1_norm(p.v[inside, 0], v_ex, vol),
         energy_error=abs(E1 - E0) / abs(E0),

@@ -1,0 +1,55 @@
+"""The viscosity switch and Balsara's limiter (engine.viscosity): hand values, then a Sod run."""
+import numpy as np
+import pytest
+
+from impactflow.engine.viscosity import BALSARA_EPS, balsara_factors, clamp_alpha, switch_rates
+from impactflow.verification import run_problem
+
+
+def test_switch_rate_hand_values():
+    # particle 0: compressed at 50 /s (drho/rho), alpha 0.4 -> source 50 (1 - 0.4) = 30, decay
+    # (0.4 - 0.1) 0.1 c/h = 0.3 * 0.1 * 2/0.01 = 6: 24 /s.  Particle 1: expanding, alpha 1 -> decay only
+    h = np.array([0.01, 0.02])
+    cs = np.array([2.0, 1.0])
+    rho = np.array([2.0, 1.0])
+    drho = np.array([100.0, -5.0])
+    alpha = np.array([0.4, 1.0])
+    out = np.zeros(2)
+    switch_rates(h, cs, rho, drho, alpha, 0.1, 1.0, 0.1, out)
+    assert out[0] == pytest.approx(30.0 - 6.0)
+    assert out[1] == pytest.approx(-(1.0 - 0.1) * 0.1 * 1.0 / 0.02)
+    a = np.array([0.05, 0.5, 1.5])
+    clamp_alpha(a, 0.1, 1.0)
+    assert list(a) == [0.1, 0.5, 1.0]
+
+
+def test_balsara_is_one_in_compression_and_zero_in_shear_and_rotation():
+    g = np.zeros((3, 2, 2))
+    g[0] = [[-3.0, 0.0], [0.0, -3.0]]  # pure compression, div -6
+    g[1] = [[0.0, 4.0], [0.0, 0.0]]    # simple shear: |curl| 4, div 0
+    g[2] = [[0.0, -1.0], [1.0, 0.0]]   # rigid rotation
+    out = np.zeros(3)
+    cs, h = np.full(3, 1.0), np.full(3, 0.1)
+    balsara_factors(2, g, cs, h, out)
+    assert out[0] == pytest.approx(6.0 / (6.0 + BALSARA_EPS * 10.0))
+    assert out[1] == 0.0 and out[2] == 0.0
+    g3 = np.zeros((1, 3, 3))
+    g3[0] = [[1.0, 0.0, 0.0], [0.0, 1.0, 2.0], [0.0, 0.0, 1.0]]  # div 3, curl (-2, 0, 0)
+    o3 = np.zeros(1)
+    balsara_factors(3, g3, cs[:1], h[:1], o3)
+    assert o3[0] == pytest.approx(3.0 / (3.0 + 2.0 + BALSARA_EPS * 10.0))
+
+
+def test_sod_alpha_rises_at_the_shock_and_decays_in_quiet_gas():
+    r = run_problem("sod", ["av_switch=1"], resolution=200)
+    ds = r.dataset
+    x = ds["x"].values
+    alpha = ds["av_alpha"].values
+    shock = ds.attrs["shock_position_exact"]
+    near_shock = np.abs(x - shock) < 0.03
+    quiet = x < 0.2  # the undisturbed left state, 4 decay times h/(0.1 c) after the start
+    print(f"alpha: max near the shock {alpha[near_shock].max():.3f}, max in the quiet left state "
+          f"{alpha[quiet].max():.3f}")
+    assert alpha[near_shock].max() > 0.5
+    assert alpha[quiet].max() < 0.2
+    assert alpha.min() >= 0.1 - 1e-12 and alpha.max() <= 1.0 + 1e-12
