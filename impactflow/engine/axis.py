@@ -146,6 +146,7 @@ class AxisExtension:
             self._rho = np.empty(cap)
             self._e = np.empty(cap)
             self._mat = np.empty(cap, np.int64)
+            self._visc_alpha = np.empty(cap)
             self._P = np.empty(cap)
             self._cs = np.empty(cap)
             self._scale = np.empty(cap)
@@ -188,8 +189,9 @@ class AxisExtension:
         return self
 
     def fill_state(self, p, P, cs, scale, conduction=False):
-        """rho, P, cs, the stress scale and S (mirrored: S_rz -> -S_rz) of the extended set, and e and
-        the material with ``conduction`` (the artificial conductivity's inputs; else None)."""
+        """rho, P, cs, the stress scale, S (mirrored: S_rz -> -S_rz) and the viscosity switch's alpha
+        (when the particles carry one) of the extended set, and e and the material with
+        ``conduction`` (the artificial conductivity's inputs; else None)."""
         n, g = p.n, self.g
         self.rho[:n] = p.rho
         self.rho[n:] = p.rho[g]
@@ -201,6 +203,11 @@ class AxisExtension:
             self.mat = self._mat[:self.ne]
             self.mat[:n] = p.mat
             self.mat[n:] = p.mat[g]
+        self.visc_alpha = None
+        if p.visc_alpha is not None:  # the viscosity switch's alpha (engine.viscosity)
+            self.visc_alpha = self._visc_alpha[:self.ne]
+            self.visc_alpha[:n] = p.visc_alpha
+            self.visc_alpha[n:] = p.visc_alpha[g]
         self.P = self._P[:self.ne]
         self.P[:n] = P
         self.P[n:] = P[g]

@@ -28,7 +28,7 @@ GRADH_SEARCH = 1.25
 #: a solved h up to this multiple of the search's h counts as covered by the lists
 GRADH_COMPLETE = 1.1
 #: Newton tolerance on h (relative) and iteration cap
-GRADH_TOL = 1e-8
+GRADH_TOL = 1e-6
 GRADH_MAX_ITER = 50
 
 
@@ -69,7 +69,7 @@ def gradh_density(dim, kernel, x, m, h, eta, box, nbr_start, nbr_idx, visit, h_b
             target = m_i * (eta / hi) ** dim
             fval = s - target
             fder = sd + dim * target / hi
-            if it > 0 and abs(fval) <= GRADH_TOL * target:
+            if abs(fval) <= GRADH_TOL * target:
                 converged = True
                 break
             step = -fval / fder if fder != 0.0 else 0.0

@@ -306,9 +306,8 @@ class Simulation:
             else:
                 self.h_eta = float(np.median(p.h * (p.rho / p.m) ** (1.0 / d))) if n else 1.0
             self.omega = np.ones(n)
-        if ph.av_switch or ph.balsara:
-            if self.rz:
-                raise ValueError("physics.av_switch and physics.balsara are not available in RZ geometry")
+        if ph.balsara and self.rz:
+            raise ValueError("physics.balsara is not available in RZ geometry")
         if ph.av_switch:
             if not (0.0 <= ph.av_alpha_min <= ph.av_alpha and ph.av_alpha > 0.0 and ph.av_decay > 0.0):
                 raise ValueError(f"physics.av_switch needs 0 <= av_alpha_min ({ph.av_alpha_min}) <= av_alpha "
@@ -541,7 +540,7 @@ class Simulation:
                    nbr_start, nbr_idx, ph.av_alpha, ph.av_beta, ph.av_eta2,
                    ax.S, ax.scale, corr, None, 0.0, 0.0,
                    ax.drho, ax.dv, ax.de, ax.mu_max, ax.gradv if ph.strength else None, order,
-                   ax.ring, ax.ring_grad, ax.drho_area, ax.e, ax.mat, ph.conductivity)
+                   ax.ring, ax.ring_grad, ax.drho_area, ax.e, ax.mat, ph.conductivity, None, ax.visc_alpha)
         r["rho"][:] = ax.drho[:n]
         r["v"][:] = ax.dv[:n]
         r["e"][:] = ax.de[:n]
@@ -554,6 +553,9 @@ class Simulation:
                    r["v"], r["e"], gradv, r["h"] if ph.evolve_h else None)
         if not ph.evolve_h:
             r["h"][:] = 0.0
+        if ph.av_switch:  # with the hoop terms' v_r/r in the compression rate
+            switch_rates(p.h, self.cs, p.rho, r["rho"], p.visc_alpha, ph.av_alpha_min, ph.av_alpha,
+                         ph.av_decay, r["visc_alpha"])
         return int(nbr_start[-1])
 
     def _neighbour_lists(self, p, x=None, h=None):

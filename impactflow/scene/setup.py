@@ -381,7 +381,10 @@ def build(s):
     reasons.append(f"ejecta: crossings of the {'plane z' if shape_e == 'plane' else 'sphere r - R'} = {H:.4g} m "
                    f"above the pre-impact surface with speed >= {run['escape_velocity']:g} m/s")
     physics = Physics(dim=dim, kernel=ph["kernel"], courant=ph["courant"], av_alpha=ph["av_alpha"],
-                      av_beta=ph["av_beta"], conductivity=ph["conductivity"] or 0.0, artificial_stress=ph["artificial_stress"],
+                      av_beta=ph["av_beta"], conductivity=ph["conductivity"] or 0.0,
+                      av_switch=bool(ph["av_switch"]), balsara=bool(ph["balsara"]),
+                      av_alpha_min=0.1 if ph["av_alpha_min"] is None else ph["av_alpha_min"],
+                      artificial_stress=ph["artificial_stress"],
                       particle_spacing=dx, gradient_correction=ph["gradient_correction"], seed=run["seed"],
                       max_wall_s=run["max_wall_s"] if run["max_wall_s"] > 0 else np.inf,
                       dt_min=1e-12 * run["end_time"], h_max=4.0 * max(float(h.max()), h_p),

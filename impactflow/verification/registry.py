@@ -54,6 +54,11 @@ def get_problem(name):
 
 def _convert(problem, key, text, default):
     try:
+        if default is None:  # a switch whose default depends on the set-up: on, off or auto
+            low = str(text).lower()
+            if low in ("auto", "none"):
+                return None
+            return _convert(problem, key, text, False)
         if isinstance(default, bool):
             low = str(text).lower()
             if low in ("1", "true", "yes", "on"):
@@ -67,8 +72,8 @@ def _convert(problem, key, text, default):
             return float(text)
         return str(text)
     except ValueError:
-        raise VerificationError(
-            f"problem '{problem.name}': --set {key}={text}: expected a {type(default).__name__}") from None
+        kind = "on, off or auto" if default is None else f"a {type(default).__name__}"
+        raise VerificationError(f"problem '{problem.name}': --set {key}={text}: expected {kind}") from None
 
 
 def resolve_params(problem, overrides=(), resolution=None):

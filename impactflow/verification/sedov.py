@@ -23,7 +23,7 @@ from .registry import register
 
 DEFAULTS = dict(resolution=24, dim=3, gamma=5.0 / 3.0, E=1.0, rho0=1.0, e0=1e-8, t_end=0.05, box=1.0,
                 hdx=1.3, density="summation", courant=0.3, av_alpha=1.0, av_beta=2.0, kernel="cubic", bins=40,
-                geometry="cartesian", conductivity=0.0, grad_h=False, av_switch=False, av_alpha_min=0.1, balsara=False)
+                geometry="cartesian", conductivity=0.0, grad_h=None, av_switch=None, av_alpha_min=0.1, balsara=False)
 
 
 @register("sedov", "Sedov-Taylor point blast (3-D, 2-D with dim=2, or 3-D in RZ with geometry=rz), gamma 5/3, "
@@ -53,9 +53,15 @@ def run(params):
     e = np.full(n, params["e0"])
     e += params["E"] * w / np.sum(m * w)
     p = Particles.create(x, np.zeros((n, x.shape[1])), m, rho0, e, h)
+    core = dict(params)
+    # auto: on in cartesian geometry; in RZ grad-h has no form yet, and the switch moved the RZ radius
+    # from 3.0 % to 4.5 % at resolution 96 (energy error 2.3e-2 -> 1.2e-3), so it stays a choice there
+    for key in ("grad_h", "av_switch"):
+        if core[key] is None:
+            core[key] = not rz
     phys = Physics(dim=x.shape[1], kernel=params["kernel"], courant=params["courant"],
                    av_alpha=params["av_alpha"], av_beta=params["av_beta"], geometry=params["geometry"],
-                   conductivity=params["conductivity"], **gas_core_physics(params))
+                   conductivity=params["conductivity"], **gas_core_physics(core))
     sim = Simulation(p, [ideal_gas(params["gamma"], rho0)], phys)
     _, mom0, energy0 = sim.totals()
     sim.run(params["t_end"])

@@ -70,7 +70,7 @@ def test_sedov_xi_matches_literature():
 def test_sedov_shock_radius_within_5_percent():
     r = run_problem("sedov", resolution=20)
     print(r.summary)
-    assert r.errors["shock_radius_error"] < 0.05  # reference: 0.014
+    assert r.errors["shock_radius_error"] < 0.05  # reference: 0.019 (grad-h + switch, the default since 2026-12-17; 0.014 before)
     ds = r.dataset
     assert ds.attrs["xi"] > 1.15 and ds.attrs["E"] == 1.0
 
