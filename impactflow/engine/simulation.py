@@ -24,10 +24,10 @@ from . import stepping
 from .axis import AxisExtension, hoop_terms, reflect_at_axis
 from .body_force import body_force
 from .boundary import damp
+from .gradh import GRADH_SEARCH, gradh_density
 from .kernels import KERNEL_NAMES
 from .neighbours import NeighbourSearch
 from .particles import EVOLVED, Particles
-from .gradh import GRADH_SEARCH, gradh_density
 from .porous import PorosityTable, distention_rates, project_distention
 from .rates import gradient_correction, pair_rates, summation_density
 from .solid import artificial_stress, momentum_stress_scale, solid_project, solid_rates
