@@ -10,14 +10,23 @@ MNRAS 392, 346): with eta = 2 pi r rho and the line stress 2 pi r sigma,
   de_i/dt = (sigma_i/(rho_i^2 ring_i)) : sum_j m_j (v_j - v_i) (x) grad W_ij + (viscous heating)
             + sigma_tt,i v_r,i G_i / (rho_i^2 ring_i)
 
-where ring = 2 pi r and G_i = rho_i sum_j (m_j/rho_j) dW_ij/dr_i is the discrete
-d(eta)/dr of a uniform state (2 pi rho away from the axis).  The pair terms
+where ring = 2 pi r and G_i is a discrete 1/r, the pair loop's ``ring_grad``
+(`engine.rates.pair_rates`): the ring part 2 sum_j V_j dW_ij/dr_i (ring_j/ring_ij - 1),
+V_j = m_j/(rho_j ring_j) the planar volume, plus, within 3 h of the axis (fully
+within 2 h), the planar zeroth moment 2 sum_j V_j dW_ij/dr_i.  The pair terms
 carry sigma . e_r / (rho r) (the hoop parts of div sigma); the G term is the
-remaining -sigma_tt/(rho r) of the radial equation.  Because the hoop force is
-built from the same discrete sum as the pair term it completes, a uniform
-pressure gives no force, on the axis too; because it is radial and paired with
-its own work term, the z momentum sum_i m_i v_z and the total energy
-sum_i m_i (e + v^2/2) are conserved to round-off, mirror images included.
+remaining -sigma_tt/(rho r) of the radial equation.  Near the axis the hoop force
+is built from the same discrete sum as the pair term it completes, so a uniform
+pressure gives no force there; away from it the zeroth moment stays with the pair
+sum, where at a free surface it is the surface traction.  (Until 2026-12-17 G
+carried the zeroth moment everywhere: at an outer free surface G r = -35 instead of
+about 1, which cancelled the radial push of a pressurised surface, and, with strength,
+multiplied sigma_rr - sigma_tt by 35/r: an RZ Taylor bar blew up, a 5 m/s impact
+throwing surface rings out at 104 m/s.  Now the surface rings get exactly the
+plane-strain push, and the RZ Taylor bar is within 0.03 % of Taylor 1948.)  Because
+the hoop force is radial and paired with its own work term, the z momentum
+sum_i m_i v_z and the total energy sum_i m_i (e + v^2/2) are conserved to
+round-off, mirror images included.
 
 The density and the strain rates use the planar (area-mass) operators, which
 are consistent on the axis (Petschek & Libersky 1993, J. Comput. Phys. 109, 76):

@@ -148,6 +148,7 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
         bal_i = 1.0 if balsara is None else balsara[i]
         drho_area_i = 0.0
         ring_grad_i = 0.0
+        ring_zero_i = 0.0
         xi0, xi1, xi2 = _vec3(x, i, dim)
         vi0, vi1, vi2 = _vec3(v, i, dim)
         drho_i = 0.0
@@ -210,7 +211,9 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
                 ring_j = ring[j]
                 m_j = m[j] / (0.5 * (ring_i + ring_j))
                 drho_area_i += (m[j] / ring_j) * f * vdotx
-                ring_grad_i += 2.0 * (m_j / rho_j) * gr0
+                # the ring part, and the planar zeroth moment (area masses m_j/ring_j) apart
+                ring_grad_i += 2.0 * ((m_j - m[j] / ring_j) / rho_j) * gr0
+                ring_zero_i += 2.0 * (m[j] / (ring_j * rho_j)) * gr0
             vgrad = f * vdotx
             drho_i += m_j * (vgrad if omega is None else f_i * vdotx)
             # Monaghan & Gingold (1983) artificial viscosity
@@ -293,7 +296,11 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
         drho[i] = drho_i
         if ring is not None:
             drho_area[i] = drho_area_i
-            ring_grad[i] = ring_grad_i
+            # the zeroth moment cancels the pair sum's own radial error where the axis's mirror
+            # images complete the kernel (r <= h); from 2 h out it is left to the pair sum, where
+            # at a free surface it is the surface's traction (engine.axis)
+            w_axis = min(1.0, max(0.0, 3.0 - xi0 / h_i))
+            ring_grad[i] = ring_grad_i + w_axis * ring_zero_i
         de[i] = p_rho2_i * drho_i + de_visc_i + de_art_i + de_stress_i + de_cond_i
         mu_max[i] = mu_max_i
         dv[i, 0] = acc0

@@ -110,7 +110,8 @@ from .registry import VerificationError, register
 DEFAULTS = dict(resolution=10, material="aluminium", velocity=220.0, width=0.01, aspect=5.0, yield_stress=0.0,
                 melt_softening=False, wall="particles", wall_layers=4, wall_half_width=2.0, hdx=1.5,
                 kernel="cubic", gradient_correction=True, artificial_stress=0.0, courant=0.3, av_alpha=1.0,
-                av_beta=2.0, ke_stop=0.01, settle=0.15, t_max=2.0, undeformed_strain=0.01, av_switch=False)
+                av_beta=2.0, ke_stop=0.01, settle=0.15, t_max=2.0, undeformed_strain=0.01, av_switch=False,
+                geometry="plane")
 
 
 def taylor_final_length(L0, X, rho, U, Y_eff):
@@ -148,12 +149,37 @@ def rod_lengths(x, row, n_rows, n_across, dx, width, threshold):
     return float(L1), float(X), lateral
 
 
-@register("taylor-bar", "2-D plane-strain Taylor bar: aluminium rod onto a rigid wall, final length vs "
-          "Taylor (1948) with Y_eff = 2Y/sqrt(3)", DEFAULTS)
+def rod_lengths_rz(x, m, row, n_rows, dx, width, threshold):
+    """`rod_lengths` of an RZ rod (x = (r, z), along z): L1 (m), X (m) and each initial row's lateral
+    strain, the row's outer radius + dx/2 over W/2, minus 1; row positions are mass-weighted means of
+    z (each ring's 3-D mass)."""
+    mass = np.bincount(row, m, minlength=n_rows)
+    zm = np.bincount(row, m * x[:, 1], minlength=n_rows) / mass
+    rmax = np.full(n_rows, -np.inf)
+    np.maximum.at(rmax, row, x[:, 0])
+    lateral = (rmax + 0.5 * dx) / (0.5 * width) - 1.0
+    front = 0.5 * (zm[1] - zm[0]) if n_rows > 1 else 0.5 * dx
+    L1 = zm[-1] - zm[0] + 0.5 * dx + front
+    rear = zm[-1] + 0.5 * dx
+    deformed = np.nonzero(lateral > threshold)[0]
+    if deformed.size == 0:
+        X = L1
+    else:
+        k = deformed[-1]
+        X = rear - (0.5 * (zm[k] + zm[k + 1]) if k + 1 < n_rows else zm[k])
+    return float(L1), float(X), lateral
+
+
+@register("taylor-bar", "Taylor bar: aluminium rod onto a rigid wall, final length vs Taylor (1948); 2-D plane "
+          "strain (Y_eff = 2Y/sqrt(3)), or the real axisymmetric rod with geometry=rz (Y_eff = Y)", DEFAULTS)
 def run(params):
     n_w = params["resolution"]
     if params["wall"] not in ("particles", "mirror"):
         raise VerificationError(f"problem 'taylor-bar': wall must be 'particles' or 'mirror' (got {params['wall']!r})")
+    if params["geometry"] not in ("plane", "rz"):
+        raise VerificationError(f"problem 'taylor-bar': geometry must be 'plane' or 'rz' (got {params['geometry']!r})")
+    if params["geometry"] == "rz":
+        return _run_rz(params)
     mat = get(params["material"])
     if not mat.has_strength:
         raise VerificationError(f"problem 'taylor-bar': material {mat.name!r} has no strength")
@@ -231,4 +257,97 @@ def run(params):
                  rod_particles=n_rod, plane_strain_factor=2.0 / math.sqrt(3.0))
     summary = (f"L1/L0={L1 / L0:.4f} L1_taylor/L0={L1_T / L0:.4f} X/L0={X / L0:.3f} "
                f"L1_rigid_plastic/L0={L1_rp / L0:.4f} ke={ke_final:.1e} ")
+    return finish("taylor-bar", sim, params, errors, extra, summary)
+
+
+def _run_rz(params):
+    """The axisymmetric rod (engine.axis): a cylinder of diameter W and length L0 along z, rings of
+    spacing dx = W/resolution (resolution/2 rings across the radius), moving at -U onto a
+    frictionless rigid wall at z = 0 (``wall = mirror``: a mirror-image rod at +U; ``particles``: the
+    driven wall rings of the plane set-up, a sticking wall).  Uniaxial stress, so Y_eff = Y, and
+    the plastic lateral strain is half the axial one: the undeformed length X uses half the
+    ``undeformed_strain`` threshold on the radius."""
+    from .common import ring_lattice
+    mat = get(params["material"])
+    if not mat.has_strength:
+        raise VerificationError(f"problem 'taylor-bar': material {mat.name!r} has no strength")
+    if params["yield_stress"] > 0.0:
+        mat = mat.with_overrides(yield_stress=params["yield_stress"])
+    if not params["melt_softening"] and mat.melt_energy is not None:
+        mat = mat.with_overrides(melt_energy=None)
+    if params["artificial_stress"] > 0.0:
+        raise VerificationError("problem 'taylor-bar': geometry=rz has no artificial stress")
+    W, U, rho0 = params["width"], params["velocity"], mat.rho0
+    n_r = max(1, params["resolution"] // 2)
+    dx = 0.5 * W / n_r
+    n_l = max(2, int(round(params["aspect"] * W / dx)))
+    L0 = n_l * dx
+    x_rod, vol = ring_lattice(dx, n_r, 0.0, n_l)
+    row = np.tile(np.arange(n_l), n_r)  # ring_lattice is r-major: index = i_r * n_z + i_z
+    n_rod = x_rod.shape[0]
+    v_rod = np.zeros_like(x_rod)
+    v_rod[:, 1] = -U
+    materials = [mat]
+    m_rod = rho0 * vol
+    if params["wall"] == "particles":
+        n_wr = int(math.ceil(params["wall_half_width"] * W / dx))
+        x_wall, vol_w = ring_lattice(dx, n_wr, -params["wall_layers"] * dx, params["wall_layers"])
+        x = np.vstack([x_rod, x_wall])
+        v = np.vstack([v_rod, np.zeros_like(x_wall)])
+        m = np.concatenate([m_rod, rho0 * vol_w])
+        mat_id = np.concatenate([np.zeros(n_rod, np.int64), np.ones(x_wall.shape[0], np.int64)])
+        materials.append(murnaghan(mat.bulk_modulus, 1.0, rho0, name="rigid wall"))
+        driven = mat_id == 1
+    else:
+        x = np.vstack([x_rod, x_rod * np.array([1.0, -1.0])])
+        v = np.vstack([v_rod, -v_rod])
+        m = np.concatenate([m_rod, m_rod])
+        mat_id = np.zeros(2 * n_rod, np.int64)
+        driven = None
+    p = Particles.create(x, v, m, rho0, 0.0, params["hdx"] * dx, mat=mat_id)
+    p.driven = driven
+    phys = Physics(dim=2, geometry="rz", kernel=params["kernel"], courant=params["courant"],
+                   av_alpha=params["av_alpha"], av_beta=params["av_beta"], strength=True,
+                   gradient_correction=params["gradient_correction"], particle_spacing=dx, evolve_h=False,
+                   **gas_core_physics(params))
+    sim = Simulation(p, materials, phys, v_drive=None if driven is None else np.zeros_like(x))
+
+    Y = mat.yield_stress
+    Y_eff = Y
+    t_T = rho0 * L0 * U / Y_eff
+    rod = slice(0, n_rod)
+    mass_rod = float(np.sum(m_rod))
+    ke0 = 0.5 * mass_rod * U * U
+    threshold = 0.5 * params["undeformed_strain"]
+    E0 = sim.totals()[2]
+    chunk = t_T / 40.0
+    n_settle = max(1, int(math.ceil(params["settle"] * t_T / chunk)))
+    history = []  # (t, L1, ke/ke0)
+    while sim.time < params["t_max"] * t_T * (1.0 - 1e-12):
+        sim.run(min(sim.time + chunk, params["t_max"] * t_T))
+        L1, _, _ = rod_lengths_rz(sim.p.x[rod], m_rod, row, n_l, dx, W, threshold)
+        ke = 0.5 * float(np.sum(m_rod * np.sum(sim.p.v[rod] ** 2, axis=1))) / ke0
+        history.append((sim.time, L1, ke))
+        recent = history[-n_settle:]
+        if len(recent) == n_settle and max(h[2] for h in recent) < params["ke_stop"]:
+            break
+    recent = history[-n_settle:]
+    L1 = float(np.mean([h[1] for h in recent]))
+    _, X, lateral = rod_lengths_rz(sim.p.x[rod], m_rod, row, n_l, dx, W, threshold)
+    ke_final = history[-1][2]
+    rest = all(h[2] < params["ke_stop"] for h in recent)
+    L1_T = taylor_final_length(L0, X, rho0, U, Y_eff)
+    L1_rp = L0 * math.exp(-rho0 * U * U / (2.0 * Y_eff))
+    Y_T = taylor_yield_stress(L0, L1, X, rho0, U)
+    outer = np.nonzero(row[:] == 0)[0]  # the impact face's rings: the mushroom
+    mushroom = float(sim.p.x[rod][outer, 0].max() + 0.5 * dx)
+    errors = dict(length_error=abs(L1 - L1_T) / L1_T, yield_stress_error=abs(Y_T / Y_eff - 1.0),
+                  energy_error=abs(sim.totals()[2] - E0) / E0)
+    extra = dict(initial_length=L0, final_length=L1, final_length_taylor=L1_T, final_length_rigid_plastic=L1_rp,
+                 undeformed_length=X, yield_stress_used=Y, yield_stress_effective=Y_eff,
+                 yield_stress_taylor=Y_T, rho_u2_over_y=rho0 * U * U / Y_eff, t_taylor=t_T,
+                 kinetic_energy_fraction=ke_final, came_to_rest=rest, max_lateral_strain=float(lateral.max()),
+                 mushroom_radius=mushroom, mushroom_radius_ratio=mushroom / (0.5 * W), rod_particles=n_rod)
+    summary = (f"L1/L0={L1 / L0:.4f} L1_taylor/L0={L1_T / L0:.4f} X/L0={X / L0:.3f} "
+               f"L1_rigid_plastic/L0={L1_rp / L0:.4f} mushroom/R0={mushroom / (0.5 * W):.3f} ke={ke_final:.1e} ")
     return finish("taylor-bar", sim, params, errors, extra, summary)

@@ -84,7 +84,8 @@ def _blob(seed=3, n_side=12):
 def test_grad_h_run_conserves_momentum_to_round_off_and_energy_to_the_integrator():
     p = _blob()
     sim = Simulation(p, [ideal_gas(5.0 / 3.0, 1.0)],
-                     Physics(dim=2, density="summation", grad_h=True, h_eta=1.3, box=(1.0, 1.0), courant=0.2))
+                     Physics(dim=2, density="summation", grad_h=True, h_eta=1.3, box=(1.0, 1.0), courant=0.2,
+                             av_switch=True))  # the switch too: the gas problems' kernel variant
     sim.set_summation_density()
     assert np.allclose(p.rho * p.h ** 2, p.m * 1.3 ** 2, rtol=1e-7)
     _, mom0, e0 = sim.totals()

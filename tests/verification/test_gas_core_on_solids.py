@@ -3,7 +3,8 @@
 Grad-h needs summation density and no strength, so it stays with the gas problems; the viscosity
 switch (engine.viscosity) can run anywhere and is off by default in the solid problems and impact
 scenes.  With it on, the problems below keep their own tests' bounds (figures measured
-2026-12-17 on the 2-core VM).  Not here: `spall`, which the switch breaks (with alpha_min = 0.1 the
+2026-12-17 on the 2-core VM).  All of them are `slow`: each switch-on variant of the solid pair
+loop is a kernel numba compiles on its own (10-30 s on a cold cache).  Not here: `spall`, which the switch breaks (with alpha_min = 0.1 the
 ringing behind the weak compressive pulse is no longer damped and fractures the whole bar: damage
 outside the spall zone 1.0, spall-plane error 0.42; alpha_min = 0.8 still gives 0.5), and `rings`,
 where it lets 8.6 % of the bonds break (bound 5 %; off: 0.7 %).  That is why the switch is off by
@@ -39,6 +40,7 @@ def test_compaction_with_the_switch():
         assert r.errors[key] < 0.03  # P 0.0093, shock 0.018 (off: 0.0117, 0.021)
 
 
+@pytest.mark.slow  # its own kernel variant (strength, fracture and the switch)
 def test_switch_alpha_one_is_the_constant_viscosity_bit_for_bit():
     from impactflow.verification import spall
     runs = []
@@ -49,6 +51,7 @@ def test_switch_alpha_one_is_the_constant_viscosity_bit_for_bit():
     assert np.array_equal(runs[0]["damage"].values, runs[1]["damage"].values)
 
 
+@pytest.mark.slow  # two kernel variants, about 1 min of compilation on a cold cache
 @pytest.mark.parametrize("geometry", ["3", "rz"])
 def test_impact_with_the_switch_keeps_momentum_and_energy(geometry):
     from pathlib import Path

@@ -11,12 +11,14 @@ def test_sedov_in_rz_against_the_3d_similarity_solution():
     """The 3-D point blast run in RZ: shock radius against xi (E t^2/rho0)^(1/5), energy, and
     the front's spherical symmetry (the density peak's radius on the axis against the equator).
 
-    Measured (2026-12-17): radius error 0.099 / 0.042 / 0.031 at resolution 24 / 48 / 96 (first
-    order), energy error 1.3e-3 to 1.5e-3, axis asymmetry 0.004 / 0.017 / 0.19: at 96 a jet
-    along the axis runs ahead (docs/rz.md), which is why the RZ impacts stay unvalidated."""
-    r = run_problem("sedov", ["geometry=rz"], resolution=48)
+    Measured (2026-12-17, with the hoop term's ring part only away from the axis, engine.axis):
+    radius error 0.084 / 0.010 / 0.0071 at resolution 24 / 48 / 96, energy error 1.8e-3 / 1.9e-3 /
+    1.3e-3, axis asymmetry (the densest particle near the axis against the equator's) 0.017 /
+    0.074 / 0.032.  Before (the full discrete 1/r everywhere): radius 0.099 / 0.043 / 0.030,
+    energy 1.3e-3 / 1.3e-3 / 2.3e-2, asymmetry 0.004 / 0.017 / 0.042."""
+    r = run_problem("sedov", ["geometry=rz"], resolution=96)
     print(r.summary)
-    assert r.errors["shock_radius_error"] < 0.05
+    assert r.errors["shock_radius_error"] < 0.02  # issue 16's bound
     assert r.errors["energy_error"] < 5e-3
     assert r.errors["axis_asymmetry"] < 0.05
     assert r.dataset.attrs["geometry"] == "rz" and "r" in r.dataset and "v_z" in r.dataset
@@ -65,7 +67,10 @@ def test_spherical_noh_in_rz():
     t = 0.6: (1 + 0.6/0.4)^2 = 6.25; the shock at (gamma - 1)/2 t = 0.2.  The run's pre-shock
     density (compressed by the convergence alone, so by the hoop term of the continuity equation)
     is within 3 %.  The shocked plateau is NOT within 5 % yet (measured 2026-12-17, resolution
-    25 / 50 / 100: see docs/rz.md): the bounds below guard today's values, the axis worst."""
+    25 / 50 / 100: see docs/rz.md): the bounds below guard today's values, the axis worst.  With the
+    hoop term's ring part alone away from the axis (2026-12-17): at 25 (radius 1.5) off-axis 33.5
+    (error 0.477), axis 22.0, pre-shock 1.7 %; at 50 (radius 1) 42.7 off-axis, 24.9 on it (before:
+    44 and 21)."""
     from impactflow.verification import noh_rz
     params = dict(noh_rz.DEFAULTS)
     rho, v, R_shock = noh_rz.exact(np.array([0.1, 0.4]), 0.6, params)
@@ -75,7 +80,7 @@ def test_spherical_noh_in_rz():
     print(r.summary)
     assert r.errors["preshock_density_error"] < 0.03
     assert r.errors["energy_error"] < 1e-3
-    assert r.errors["plateau_density_error_off_axis"] < 0.45
+    assert r.errors["plateau_density_error_off_axis"] < 0.52
     assert r.errors["plateau_density_error_axis"] < 0.75
 
 
@@ -87,3 +92,47 @@ def test_elastic_pulse_along_the_axis_in_rz():
     print(r.summary)
     assert r.errors["wave_speed_error_axis"] < 0.02
     assert r.errors["wave_speed_error_off_axis"] < 0.02
+
+
+def test_a_pressurised_cylinder_s_free_surface_is_pushed_out_as_in_plane_strain():
+    """At an outer free surface the pair sum's zeroth moment is the surface traction: the hoop term
+    must not cancel it.  Until 2026-12-17 it did (the discrete 1/r G carried the zeroth moment
+    everywhere: G r = -35 at the surface, no radial force), and an RZ Taylor bar blew up (a 5 m/s
+    impact threw surface rings out at 104 m/s).  Uniform gas of unit pressure scale: the outermost
+    rings' radial acceleration equals the plane-strain lattice's, the bulk stays force-free."""
+    from impactflow.engine.particles import Particles
+    from impactflow.engine.simulation import Physics, Simulation
+    from impactflow.materials import ideal_gas
+    from impactflow.verification.common import ring_lattice
+    dx, n = 0.01, 40
+    x, vol = ring_lattice(dx, n, 0.0, n)
+    rz = Simulation(Particles.create(x, np.zeros_like(x), vol, 1.0, 1.0, 1.3 * dx), [ideal_gas(5 / 3, 1.0)],
+                    Physics(dim=2, geometry="rz", evolve_h=False))
+    rz.evaluate_rates(rz.p)
+    plane = Simulation(Particles.create(x, np.zeros_like(x), dx * dx, 1.0, 1.0, 1.3 * dx), [ideal_gas(5 / 3, 1.0)],
+                       Physics(dim=2, evolve_h=False))
+    plane.evaluate_rates(plane.p)
+    mid = np.abs(x[:, 1] - 0.2) < 0.6 * dx
+    outer = mid & (x[:, 0] > (n - 1) * dx)
+    bulk = mid & (x[:, 0] < (n - 4) * dx)
+    a_rz, a_plane = rz.rates["v"][outer, 0], plane.rates["v"][outer, 0]
+    print(f"outer ring a_r: RZ {a_rz.mean():.4f}, plane strain {a_plane.mean():.4f} m/s^2; bulk max |a_r| "
+          f"{np.abs(rz.rates['v'][bulk, 0]).max():.1e}")
+    assert a_plane.mean() > 10.0 and np.allclose(a_rz, a_plane, rtol=1e-6)
+    assert np.abs(rz.rates["v"][bulk, 0]).max() < 1e-9
+
+
+def test_axisymmetric_taylor_bar_against_taylor_1948():
+    """The real rod (geometry=rz), uniaxial stress so Y_eff = Y.  Measured 2026-12-17 at resolution 10
+    (5 rings across the radius): frictionless (mirror) wall L1/L0 = 0.8414 against Taylor's 0.8417
+    (0.03 %), inferred flow stress 0.2 %, energy 1.2e-4, mushroom radius 1.37 R0; sticking wall
+    (driven rings) 0.8380 against 0.8450 (0.8 %), mushroom 1.12 R0."""
+    for wall, bound in (("mirror", 0.02), ("particles", 0.03)):
+        r = run_problem("taylor-bar", ["geometry=rz", f"wall={wall}"], resolution=10)
+        print(r.summary)
+        a = r.dataset.attrs
+        assert a["came_to_rest"] == 1
+        assert r.errors["length_error"] < bound
+        assert r.errors["energy_error"] < 1e-3
+        assert a["yield_stress_effective"] == a["yield_stress_used"]
+        assert 1.05 < a["mushroom_radius_ratio"] < 1.6
