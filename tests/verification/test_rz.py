@@ -136,3 +136,23 @@ def test_axisymmetric_taylor_bar_against_taylor_1948():
         assert r.errors["energy_error"] < 1e-3
         assert a["yield_stress_effective"] == a["yield_stress_used"]
         assert 1.05 < a["mushroom_radius_ratio"] < 1.6
+
+
+@pytest.mark.slow  # the 3-D run takes about 40 s
+def test_rz_against_3d_at_matched_resolution(tmp_path):
+    """The quickstart impact (alpha_0 = 1, 10 km/s, 2 particles per projectile radius, 1 ms) in RZ and
+    in 3-D.  Measured 2026-12-17: beta 1.385 / 1.400, ejecta 1202 / 1139 kg, crater depth 1.28 /
+    1.34 m, radius 1.03 / 1.00 m; 165 / 3843 particles, 5.8 / 41 s.  (alpha_0 = 3: beta 1.072 /
+    1.066, ejecta 258 / 250 kg, but crater depth 2.01 / 1.60 m: not within the bound below.)"""
+    import subprocess
+    import sys
+    from pathlib import Path
+    script = Path(__file__).resolve().parents[2] / "analysis" / "rz_vs_3d.py"
+    subprocess.run([sys.executable, str(script), "--output", str(tmp_path)], check=True)
+    import xarray as xr
+    rz = xr.open_dataset(tmp_path / "rz" / "summary.nc")
+    d3 = xr.open_dataset(tmp_path / "3d" / "summary.nc")
+    for key, bound in (("beta", 0.03), ("ejecta_mass", 0.10), ("crater_depth", 0.10), ("crater_radius", 0.10)):
+        a, b = float(rz[key].values[-1]), float(d3[key].values[-1])
+        print(f"{key}: RZ {a:.4g}, 3-D {b:.4g}")
+        assert abs(a / b - 1.0) < bound
