@@ -25,7 +25,9 @@ material up to z + s/2.
   lofted over the axis at 400-500 m/s and 352 kg/m^3 (37 % of the bulk
   density) sat at z = 0 above a cavity 1.7 m deep, and set the depth to 0.
 - Floor: the highest remaining target particle (z_f, spacing s_f) within the
-  central bin r < w, w = ``bin_width`` (2) local spacings at the axis (the
+  central bin that is not isolated (another remaining target particle lies
+  within FLOOR_CONTACT = 1.5 of its spacings: a lone debris particle falling
+  through the cavity is not the floor), in the bin r < w, w = ``bin_width`` (2) local spacings at the axis (the
   smallest spacing of the remaining particles there): in 3-D a disk of radius
   2 s holds about 4 pi lattice columns, in 2-D four, in (r, z) two, so the
   floor is never one stray column.  If nothing remains in it, the bin is the
@@ -50,6 +52,24 @@ import numpy as np
 
 #: width of the central (floor) bin, in local particle spacings
 FLOOR_BIN_WIDTH = 2.0
+#: a floor particle has another remaining target particle within this many of its own spacings
+FLOOR_CONTACT = 1.5
+
+
+def _floor_particle(x, z, s, centre):
+    """Index of the floor particle: the highest one in the central bin that is not isolated, i.e.
+    that has another remaining target particle within FLOOR_CONTACT of its own spacing.  A lone
+    debris particle falling through an empty cavity is not its floor (the RZ quickstart at
+    alpha_0 = 3, cppr 5.66: one basalt particle at 962 kg/m^3, 0.9 m deep, over a cavity 4 m deep
+    with the projectile at its bottom).  When every candidate is isolated, the highest one."""
+    order = np.nonzero(centre)[0]
+    order = order[np.argsort(-z[order])]
+    for k in order:
+        d2 = np.sum((x - x[k]) ** 2, axis=1)
+        d2[k] = np.inf
+        if float(d2.min()) <= (FLOOR_CONTACT * s[k]) ** 2:
+            return int(k)
+    return int(order[0])
 
 
 def crater(x, v, is_target, v_esc, dx, impact_point, gone=None, spacing=None, bin_width=FLOOR_BIN_WIDTH,
@@ -88,7 +108,7 @@ def crater(x, v, is_target, v_esc, dx, impact_point, gone=None, spacing=None, bi
     if not centre.any():
         lo = float(r.min())
         centre = r < lo + w
-    top = int(np.argmax(np.where(centre, z, -np.inf)))
+    top = _floor_particle(x[keep], z, s, centre)
     depth = max(0.0, -(z[top] + 0.5 * s[top]))
     if depth <= 0.5 * s[top]:
         return depth, 0.0

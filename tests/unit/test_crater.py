@@ -187,3 +187,25 @@ def test_decompressed_material_over_the_cavity_is_not_the_floor():
     d1, r1 = dg.crater(xa, v, target, 0.2, s, np.zeros(2), rho=rho, rho_min=0.5 * 950.0)
     assert d0 < 0.1            # without the density criterion the lofted layer is the "floor"
     assert abs(d1 - 1.0) < s and abs(r1 - 2.5) < 2 * s
+
+
+@pytest.mark.parametrize("layout", LAYOUTS)
+def test_a_lone_debris_particle_in_the_cavity_is_not_the_floor(layout):
+    """A bowl 1 m deep (uniform 0.1 m lattice) with one dense target particle falling through the
+    cavity on the axis, 0.4 m deep, 0.6 m clear of the floor (the RZ quickstart at alpha_0 = 3, cppr
+    5.66, had one at 0.91 m over a 4 m cavity, and reported a 0.9 m crater): the floor is the bowl's.
+    A pair of touching particles there is material, and is the floor."""
+    x, sp = carve(*lattice(layout, UNIFORM), D, R)
+    debris = np.zeros((1, x.shape[1]))
+    debris[0, 0] = 0.05
+    debris[0, -1] = -0.4
+    shift = np.zeros(x.shape[1])
+    shift[0] = 0.1
+    for extra, expected in ((debris, D), (np.vstack([debris, debris + shift]), 0.35)):
+        xa = np.vstack([x, extra])
+        v = np.zeros_like(xa)
+        v[len(x):, -1] = -300.0  # falling
+        depth, _ = dg.crater(xa, v, np.ones(len(xa), bool), V_ESC, 0.1, np.zeros(x.shape[1]),
+                             spacing=np.concatenate([sp, np.full(len(extra), 0.1)]))
+        print(f"{layout}: {len(extra)} debris particle(s) at 0.4 m: depth {depth:.3f} m (expected {expected})")
+        assert depth == pytest.approx(expected, abs=0.1)
