@@ -25,9 +25,11 @@ material up to z + s/2.
   lofted over the axis at 400-500 m/s and 352 kg/m^3 (37 % of the bulk
   density) sat at z = 0 above a cavity 1.7 m deep, and set the depth to 0.
 - Floor: the highest remaining target particle (z_f, spacing s_f) within the
-  central bin that is not isolated (another remaining target particle lies
-  within FLOOR_CONTACT = 1.5 of its spacings: a lone debris particle falling
-  through the cavity is not the floor), in the bin r < w, w = ``bin_width`` (2) local spacings at the axis (the
+  central bin that is not isolated (at least two other remaining target
+  particles lie within FLOOR_CONTACT = 1.5 of its spacings: a lone debris
+  particle, or a pair, falling through the cavity is not the floor; when only
+  isolated particles are in the bin they are dropped and the bin is looked
+  for again), in the bin r < w, w = ``bin_width`` (2) local spacings at the axis (the
   smallest spacing of the remaining particles there): in 3-D a disk of radius
   2 s holds about 4 pi lattice columns, in 2-D four, in (r, z) two, so the
   floor is never one stray column.  If nothing remains in it, the bin is the
@@ -52,24 +54,29 @@ import numpy as np
 
 #: width of the central (floor) bin, in local particle spacings
 FLOOR_BIN_WIDTH = 2.0
-#: a floor particle has another remaining target particle within this many of its own spacings
+#: a floor particle has at least FLOOR_MIN_NEIGHBOURS other remaining target particles within
+#: FLOOR_CONTACT of its own spacings (a lattice's top layer has 4 in 2-D; a pair of debris particles
+#: collapsed onto each other, as in the RZ alpha_0 = 3 run, has 1)
 FLOOR_CONTACT = 1.5
+FLOOR_MIN_NEIGHBOURS = 2
 
 
 def _floor_particle(x, z, s, centre):
     """Index of the floor particle: the highest one in the central bin that is not isolated, i.e.
-    that has another remaining target particle within FLOOR_CONTACT of its own spacing.  A lone
+    that has FLOOR_MIN_NEIGHBOURS other remaining target particles within FLOOR_CONTACT of its own
+    spacing.  A lone
     debris particle falling through an empty cavity is not its floor (the RZ quickstart at
     alpha_0 = 3, cppr 5.66: one basalt particle at 962 kg/m^3, 0.9 m deep, over a cavity 4 m deep
-    with the projectile at its bottom).  When every candidate is isolated, the highest one."""
+    with the projectile at its bottom).  Returns (index, isolated candidates); (-1, all of them)
+    when every candidate is isolated."""
     order = np.nonzero(centre)[0]
     order = order[np.argsort(-z[order])]
     for k in order:
         d2 = np.sum((x - x[k]) ** 2, axis=1)
         d2[k] = np.inf
-        if float(d2.min()) <= (FLOOR_CONTACT * s[k]) ** 2:
-            return int(k)
-    return int(order[0])
+        if int(np.count_nonzero(d2 <= (FLOOR_CONTACT * s[k]) ** 2)) >= FLOOR_MIN_NEIGHBOURS:
+            return int(k), order[:0]
+    return -1, order  # all isolated: the caller drops them and looks again
 
 
 def crater(x, v, is_target, v_esc, dx, impact_point, gone=None, spacing=None, bin_width=FLOOR_BIN_WIDTH,
@@ -96,22 +103,32 @@ def crater(x, v, is_target, v_esc, dx, impact_point, gone=None, spacing=None, bi
     if not keep.any():
         return 0.0, 0.0
     ip = np.asarray(impact_point, float)
-    r = np.sqrt(np.sum((x[keep, :dim - 1] - ip[:dim - 1]) ** 2, axis=1))
+    xk = x[keep]
+    r = np.sqrt(np.sum((xk[:, :dim - 1] - ip[:dim - 1]) ** 2, axis=1))
     z, s = z[keep], s[keep]
-    # the central bin: bin_width local spacings at the axis
-    s_min = float(s.min())
-    near = r < bin_width * s_min
-    s_axis = float(s[near].min()) if near.any() else float(s[np.argmin(r)])
-    w = bin_width * s_axis
-    lo = 0.0
-    centre = r < w
-    if not centre.any():
-        lo = float(r.min())
-        centre = r < lo + w
-    top = _floor_particle(x[keep], z, s, centre)
+    present = np.ones(len(z), bool)  # isolated debris found in the central bin is dropped
+    while True:
+        # the central bin: bin_width local spacings at the axis
+        rp = np.where(present, r, np.inf)
+        s_min = float(s[present].min())
+        near = rp < bin_width * s_min
+        s_axis = float(s[near].min()) if near.any() else float(s[np.argmin(rp)])
+        w = bin_width * s_axis
+        lo = 0.0
+        centre = rp < w
+        if not centre.any():
+            lo = float(rp.min())
+            centre = rp < lo + w
+        top, isolated = _floor_particle(xk, z, s, centre)
+        if top >= 0:
+            break
+        present[isolated] = False
+        if not present.any():
+            return 0.0, 0.0
+    r = np.where(present, r, np.inf)
     depth = max(0.0, -(z[top] + 0.5 * s[top]))
     if depth <= 0.5 * s[top]:
         return depth, 0.0
     level = (z >= -s) & (r >= lo + w)
-    radius = float(r[level].min()) if level.any() else float(r.max())
+    radius = float(r[level].min()) if level.any() else float(r[np.isfinite(r)].max())
     return depth, radius

@@ -194,14 +194,19 @@ def test_a_lone_debris_particle_in_the_cavity_is_not_the_floor(layout):
     """A bowl 1 m deep (uniform 0.1 m lattice) with one dense target particle falling through the
     cavity on the axis, 0.4 m deep, 0.6 m clear of the floor (the RZ quickstart at alpha_0 = 3, cppr
     5.66, had one at 0.91 m over a 4 m cavity, and reported a 0.9 m crater): the floor is the bowl's.
-    A pair of touching particles there is material, and is the floor."""
+    A pair collapsed onto each other is debris too; a clump of three touching particles is material,
+    and is the floor."""
     x, sp = carve(*lattice(layout, UNIFORM), D, R)
     debris = np.zeros((1, x.shape[1]))
     debris[0, 0] = 0.05
     debris[0, -1] = -0.4
     shift = np.zeros(x.shape[1])
     shift[0] = 0.1
-    for extra, expected in ((debris, D), (np.vstack([debris, debris + shift]), 0.35)):
+    up = np.zeros(x.shape[1])
+    up[-1] = 0.1
+    pair = np.vstack([debris, debris + 1e-4 * shift])
+    clump = np.vstack([debris, debris + shift, debris - up])
+    for extra, expected in ((debris, D), (pair, D), (clump, 0.35)):
         xa = np.vstack([x, extra])
         v = np.zeros_like(xa)
         v[len(x):, -1] = -300.0  # falling
@@ -209,3 +214,22 @@ def test_a_lone_debris_particle_in_the_cavity_is_not_the_floor(layout):
                              spacing=np.concatenate([sp, np.full(len(extra), 0.1)]))
         print(f"{layout}: {len(extra)} debris particle(s) at 0.4 m: depth {depth:.3f} m (expected {expected})")
         assert depth == pytest.approx(expected, abs=0.1)
+
+
+def test_a_lone_debris_particle_alone_in_the_central_bin_is_dropped():
+    """RZ, a deep narrow cavity whose floor is coarser than the bin: the only particle in the bin is a
+    lone debris particle (the RZ alpha_0 = 3 case at cppr 5.66); it is dropped and the bin moves out
+    to the innermost remaining material, the cavity's floor 2 m down on a 0.2 m lattice."""
+    s = 0.2
+    r = s * (np.arange(20) + 0.5)
+    z = -s * (np.arange(20) + 0.5)
+    R_, Z_ = np.meshgrid(r, z, indexing="ij")
+    x = np.stack([R_.ravel(), Z_.ravel()], axis=1)
+    x = x[~((x[:, 0] < 0.5) & (x[:, 1] > -2.0))]          # a shaft 2 m deep, 0.4 m wide
+    xa = np.vstack([x, [[0.07, -0.9]]])                      # debris (fine-zone spacing) in the shaft
+    sp = np.concatenate([np.full(len(x), s), [0.05]])
+    v = np.zeros_like(xa)
+    v[-1, 1] = -275.0
+    depth, _ = dg.crater(xa, v, np.ones(len(xa), bool), V_ESC, 0.05, np.zeros(2), spacing=sp)
+    print(f"shaft floor at 2.0 m (top of the floor particles): depth {depth:.3f} m")
+    assert depth == pytest.approx(2.0, abs=s)
