@@ -31,7 +31,7 @@ from .particles import EVOLVED, Particles
 from .porous import PorosityTable, distention_rates, project_distention
 from .rates import gradient_correction, pair_rates, summation_density
 from .solid import artificial_stress, momentum_stress_scale, solid_project, solid_rates
-from .viscosity import balsara_factors, clamp_alpha, switch_rates
+from .viscosity import balsara_factors, switch_rates
 
 #: largest sigma_max dt of the absorbing layer's explicit drag (engine.boundary)
 DAMPING_DT_FRACTION = 0.5
@@ -284,8 +284,8 @@ class Simulation:
         if physics.density not in ("continuity", "summation"):
             raise ValueError(f"physics.density must be 'continuity' or 'summation' (got {physics.density!r})")
         self.summation = physics.density == "summation"
-        self.fields = [f for f in particles.evolved() if not (self.summation and f == "rho")]
         self._setup_gas_core(particles)
+        self.fields = [f for f in particles.evolved() if not (self.summation and f == "rho")]
         self.h_max = physics.h_max if physics.h_max is not None else (
             physics.h_max_factor * float(particles.h.max()) if n else np.inf)
         self.h_cap = None if h_cap is None else np.ascontiguousarray(h_cap, np.float64)
@@ -306,6 +306,7 @@ class Simulation:
             else:
                 self.h_eta = float(np.median(p.h * (p.rho / p.m) ** (1.0 / d))) if n else 1.0
             self.omega = np.ones(n)
+            self._h_built = np.empty(n)  # the h the grad-h neighbour lists are built for (m)
         if ph.balsara and self.rz:
             raise ValueError("physics.balsara is not available in RZ geometry")
         if ph.av_switch:
@@ -316,11 +317,9 @@ class Simulation:
                 p.visc_alpha = np.full(n, float(ph.av_alpha))  # every particle starts fully viscous
             self.half.visc_alpha = p.visc_alpha.copy()
             self.rates["visc_alpha"] = np.zeros(n)
-            self.fields = [f for f in p.evolved() if not (self.summation and f == "rho")]
         elif p.visc_alpha is not None:
             p.visc_alpha = None
             self.half.visc_alpha = None
-            self.fields = [f for f in p.evolved() if not (self.summation and f == "rho")]
         if ph.balsara:
             self.balsara = np.ones(n)
             if not ph.strength:
@@ -329,8 +328,9 @@ class Simulation:
     def _gradh_density(self, p):
         """Solve h and rho of p together (engine.gradh), building the neighbour lists with
         GRADH_SEARCH x h and rebuilding while a solved h outgrows them; returns the lists."""
+        h_built = self._h_built
         for attempt in range(6):
-            h_built = p.h * GRADH_SEARCH
+            np.multiply(p.h, GRADH_SEARCH, out=h_built)
             nbr_start, nbr_idx = self._neighbour_lists(p, h=h_built)
             flags = gradh_density(self.dim, self.kernel, p.x, p.m, p.h, self.h_eta, self.box, nbr_start,
                                   nbr_idx, self.neighbours.order, h_built, p.rho, self.omega)
@@ -657,8 +657,8 @@ class Simulation:
         if self.rho_floor > 0.0 and not self.summation:
             # debris expanded past the floor keeps the floor density (docs/physics.md section 7's X_min for rho)
             stepping.clamp_array(p.rho, self.rho_floor, np.inf)
-        if p.visc_alpha is not None:
-            clamp_alpha(p.visc_alpha, self.ph.av_alpha_min, self.ph.av_alpha)
+        if p.visc_alpha is not None:  # the switch's alpha stays in [av_alpha_min, av_alpha]
+            stepping.clamp_array(p.visc_alpha, self.ph.av_alpha_min, self.ph.av_alpha)
         if self.box.any():
             stepping.wrap_periodic(p.x, self.box)
         if self.rz:

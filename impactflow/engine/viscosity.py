@@ -50,13 +50,3 @@ def balsara_factors(dim, gradv, cs, h, out):
             curl2 += c * c
         ad = abs(div)
         out[i] = ad / (ad + math.sqrt(curl2) + BALSARA_EPS * cs[i] / h[i])
-
-
-@njit(cache=True, parallel=True)
-def clamp_alpha(visc_alpha, alpha_min, alpha_max):
-    """Keep alpha in [alpha_min, alpha_max] after an update."""
-    for i in prange(visc_alpha.shape[0]):
-        if visc_alpha[i] < alpha_min:
-            visc_alpha[i] = alpha_min
-        elif visc_alpha[i] > alpha_max:
-            visc_alpha[i] = alpha_max

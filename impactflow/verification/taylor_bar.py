@@ -129,14 +129,11 @@ def taylor_yield_stress(L0, L1, X, rho, U):
     return rho * U * U * (L0 - X) / (2.0 * (L0 - L1) * math.log(L0 / X))
 
 
-def rod_lengths(x, row, n_rows, n_across, dx, width, threshold):
-    """Final length L1 (m), undeformed rear length X (m) and the lateral strain of every initial row."""
-    rm = np.bincount(row, x[:, 0], minlength=n_rows) / n_across
-    ymax = np.full(n_rows, -np.inf)
-    ymin = np.full(n_rows, np.inf)
-    np.maximum.at(ymax, row, x[:, 1])
-    np.minimum.at(ymin, row, x[:, 1])
-    lateral = (ymax - ymin + dx) / width - 1.0
+def _row_lengths(axial, weights, row, n_rows, dx, extent, half_width, threshold):
+    """L1 (m), X (m) and each initial row's lateral strain, from the particles' axial coordinate,
+    their weights in the row means, and each row's lateral extent over the initial half_width."""
+    rm = np.bincount(row, weights * axial, minlength=n_rows) / np.bincount(row, weights, minlength=n_rows)
+    lateral = extent / half_width - 1.0
     front = 0.5 * (rm[1] - rm[0]) if n_rows > 1 else 0.5 * dx
     L1 = rm[-1] - rm[0] + 0.5 * dx + front
     rear = rm[-1] + 0.5 * dx
@@ -149,25 +146,57 @@ def rod_lengths(x, row, n_rows, n_across, dx, width, threshold):
     return float(L1), float(X), lateral
 
 
+def rod_lengths(x, row, n_rows, n_across, dx, width, threshold):
+    """Final length L1 (m), undeformed rear length X (m) and the lateral strain of every initial row
+    (plane strain, along x: rows are unweighted means, the width is the row's y extent + dx)."""
+    ymax = np.full(n_rows, -np.inf)
+    ymin = np.full(n_rows, np.inf)
+    np.maximum.at(ymax, row, x[:, 1])
+    np.minimum.at(ymin, row, x[:, 1])
+    return _row_lengths(x[:, 0], np.ones(x.shape[0]), row, n_rows, dx, ymax - ymin + dx, width, threshold)
+
+
 def rod_lengths_rz(x, m, row, n_rows, dx, width, threshold):
-    """`rod_lengths` of an RZ rod (x = (r, z), along z): L1 (m), X (m) and each initial row's lateral
-    strain, the row's outer radius + dx/2 over W/2, minus 1; row positions are mass-weighted means of
-    z (each ring's 3-D mass)."""
-    mass = np.bincount(row, m, minlength=n_rows)
-    zm = np.bincount(row, m * x[:, 1], minlength=n_rows) / mass
+    """`rod_lengths` of an RZ rod (x = (r, z), along z): row positions are mass-weighted means of z
+    (each ring's 3-D mass), the lateral strain is the row's outer radius + dx/2 over W/2, minus 1."""
     rmax = np.full(n_rows, -np.inf)
     np.maximum.at(rmax, row, x[:, 0])
-    lateral = (rmax + 0.5 * dx) / (0.5 * width) - 1.0
-    front = 0.5 * (zm[1] - zm[0]) if n_rows > 1 else 0.5 * dx
-    L1 = zm[-1] - zm[0] + 0.5 * dx + front
-    rear = zm[-1] + 0.5 * dx
-    deformed = np.nonzero(lateral > threshold)[0]
-    if deformed.size == 0:
-        X = L1
-    else:
-        k = deformed[-1]
-        X = rear - (0.5 * (zm[k] + zm[k + 1]) if k + 1 < n_rows else zm[k])
-    return float(L1), float(X), lateral
+    return _row_lengths(x[:, 1], m, row, n_rows, dx, rmax + 0.5 * dx, 0.5 * width, threshold)
+
+
+def _settle(sim, lengths, ke, t_T, params):
+    """Run until the rod has come to rest (module docstring): (L1 averaged over the settled window,
+    the last kinetic-energy fraction, came to rest?).  lengths() -> (L1, X, lateral) of the rod now;
+    ke() -> the rod's kinetic energy now over its initial one."""
+    chunk = t_T / 40.0
+    n_settle = max(1, int(math.ceil(params["settle"] * t_T / chunk)))
+    history = []  # (t, L1, ke/ke0)
+    while sim.time < params["t_max"] * t_T * (1.0 - 1e-12):
+        sim.run(min(sim.time + chunk, params["t_max"] * t_T))
+        history.append((sim.time, lengths()[0], ke()))
+        recent = history[-n_settle:]
+        if len(recent) == n_settle and max(h[2] for h in recent) < params["ke_stop"]:
+            break
+    recent = history[-n_settle:]
+    L1 = float(np.mean([h[1] for h in recent]))  # averaged over the settled window (elastic ringing)
+    return L1, history[-1][2], all(h[2] < params["ke_stop"] for h in recent)
+
+
+def _finish_rod(sim, params, E0, L0, L1, X, lateral, ke_final, rest, rho0, U, Y, Y_eff, t_T, extra, summary=""):
+    """Taylor's predictions for the measured X, the errors and the result (both geometries)."""
+    L1_T = taylor_final_length(L0, X, rho0, U, Y_eff)
+    L1_rp = L0 * math.exp(-rho0 * U * U / (2.0 * Y_eff))
+    Y_T = taylor_yield_stress(L0, L1, X, rho0, U)
+    errors = dict(length_error=abs(L1 - L1_T) / L1_T, yield_stress_error=abs(Y_T / Y_eff - 1.0),
+                  energy_error=abs(sim.totals()[2] - E0) / E0)
+    attrs = dict(initial_length=L0, final_length=L1, final_length_taylor=L1_T, final_length_rigid_plastic=L1_rp,
+                 undeformed_length=X, yield_stress_used=Y, yield_stress_effective=Y_eff,
+                 yield_stress_taylor=Y_T, rho_u2_over_y=rho0 * U * U / Y_eff, t_taylor=t_T,
+                 kinetic_energy_fraction=ke_final, came_to_rest=rest, max_lateral_strain=float(lateral.max()))
+    attrs.update(extra)
+    text = (f"L1/L0={L1 / L0:.4f} L1_taylor/L0={L1_T / L0:.4f} X/L0={X / L0:.3f} "
+            f"L1_rigid_plastic/L0={L1_rp / L0:.4f} {summary}ke={ke_final:.1e} ")
+    return finish("taylor-bar", sim, params, errors, attrs, text)
 
 
 @register("taylor-bar", "Taylor bar: aluminium rod onto a rigid wall, final length vs Taylor (1948); 2-D plane "
@@ -229,35 +258,17 @@ def run(params):
     ke0 = 0.5 * rho0 * L0 * W * U * U
     rod = slice(0, n_rod)
     E0 = sim.totals()[2]
-    chunk = t_T / 40.0
-    n_settle = max(1, int(math.ceil(params["settle"] * t_T / chunk)))
-    history = []  # (t, L1, ke/ke0)
-    while sim.time < params["t_max"] * t_T * (1.0 - 1e-12):
-        sim.run(min(sim.time + chunk, params["t_max"] * t_T))
-        L1, _, _ = rod_lengths(sim.p.x[rod], row, n_l, n_w, dx, W, params["undeformed_strain"])
-        ke = 0.5 * float(np.sum(sim.p.m[rod] * np.sum(sim.p.v[rod] ** 2, axis=1))) / ke0
-        history.append((sim.time, L1, ke))
-        recent = history[-n_settle:]
-        if len(recent) == n_settle and max(h[2] for h in recent) < params["ke_stop"]:
-            break
-    recent = history[-n_settle:]
-    L1 = float(np.mean([h[1] for h in recent]))  # averaged over the settled window (elastic ringing)
-    _, X, lateral = rod_lengths(sim.p.x[rod], row, n_l, n_w, dx, W, params["undeformed_strain"])
-    ke_final = history[-1][2]
-    rest = all(h[2] < params["ke_stop"] for h in recent)
-    L1_T = taylor_final_length(L0, X, rho0, U, Y_eff)
-    L1_rp = L0 * math.exp(-rho0 * U * U / (2.0 * Y_eff))
-    Y_T = taylor_yield_stress(L0, L1, X, rho0, U)
-    errors = dict(length_error=abs(L1 - L1_T) / L1_T, yield_stress_error=abs(Y_T / Y_eff - 1.0),
-                  energy_error=abs(sim.totals()[2] - E0) / E0)
-    extra = dict(initial_length=L0, final_length=L1, final_length_taylor=L1_T, final_length_rigid_plastic=L1_rp,
-                 undeformed_length=X, yield_stress_used=Y, yield_stress_effective=Y_eff,
-                 yield_stress_taylor=Y_T, rho_u2_over_y=rho0 * U * U / Y_eff, t_taylor=t_T,
-                 kinetic_energy_fraction=ke_final, came_to_rest=rest, max_lateral_strain=float(lateral.max()),
-                 rod_particles=n_rod, plane_strain_factor=2.0 / math.sqrt(3.0))
-    summary = (f"L1/L0={L1 / L0:.4f} L1_taylor/L0={L1_T / L0:.4f} X/L0={X / L0:.3f} "
-               f"L1_rigid_plastic/L0={L1_rp / L0:.4f} ke={ke_final:.1e} ")
-    return finish("taylor-bar", sim, params, errors, extra, summary)
+
+    def lengths():
+        return rod_lengths(sim.p.x[rod], row, n_l, n_w, dx, W, params["undeformed_strain"])
+
+    def ke():
+        return 0.5 * float(np.sum(sim.p.m[rod] * np.sum(sim.p.v[rod] ** 2, axis=1))) / ke0
+
+    L1, ke_final, rest = _settle(sim, lengths, ke, t_T, params)
+    _, X, lateral = lengths()
+    return _finish_rod(sim, params, E0, L0, L1, X, lateral, ke_final, rest, rho0, U, Y, Y_eff, t_T,
+                       dict(rod_particles=n_rod, plane_strain_factor=2.0 / math.sqrt(3.0)))
 
 
 def _run_rz(params):
@@ -320,34 +331,17 @@ def _run_rz(params):
     ke0 = 0.5 * mass_rod * U * U
     threshold = 0.5 * params["undeformed_strain"]
     E0 = sim.totals()[2]
-    chunk = t_T / 40.0
-    n_settle = max(1, int(math.ceil(params["settle"] * t_T / chunk)))
-    history = []  # (t, L1, ke/ke0)
-    while sim.time < params["t_max"] * t_T * (1.0 - 1e-12):
-        sim.run(min(sim.time + chunk, params["t_max"] * t_T))
-        L1, _, _ = rod_lengths_rz(sim.p.x[rod], m_rod, row, n_l, dx, W, threshold)
-        ke = 0.5 * float(np.sum(m_rod * np.sum(sim.p.v[rod] ** 2, axis=1))) / ke0
-        history.append((sim.time, L1, ke))
-        recent = history[-n_settle:]
-        if len(recent) == n_settle and max(h[2] for h in recent) < params["ke_stop"]:
-            break
-    recent = history[-n_settle:]
-    L1 = float(np.mean([h[1] for h in recent]))
-    _, X, lateral = rod_lengths_rz(sim.p.x[rod], m_rod, row, n_l, dx, W, threshold)
-    ke_final = history[-1][2]
-    rest = all(h[2] < params["ke_stop"] for h in recent)
-    L1_T = taylor_final_length(L0, X, rho0, U, Y_eff)
-    L1_rp = L0 * math.exp(-rho0 * U * U / (2.0 * Y_eff))
-    Y_T = taylor_yield_stress(L0, L1, X, rho0, U)
-    outer = np.nonzero(row[:] == 0)[0]  # the impact face's rings: the mushroom
+
+    def lengths():
+        return rod_lengths_rz(sim.p.x[rod], m_rod, row, n_l, dx, W, threshold)
+
+    def ke():
+        return 0.5 * float(np.sum(m_rod * np.sum(sim.p.v[rod] ** 2, axis=1))) / ke0
+
+    L1, ke_final, rest = _settle(sim, lengths, ke, t_T, params)
+    _, X, lateral = lengths()
+    outer = np.nonzero(row == 0)[0]  # the impact face's rings: the mushroom
     mushroom = float(sim.p.x[rod][outer, 0].max() + 0.5 * dx)
-    errors = dict(length_error=abs(L1 - L1_T) / L1_T, yield_stress_error=abs(Y_T / Y_eff - 1.0),
-                  energy_error=abs(sim.totals()[2] - E0) / E0)
-    extra = dict(initial_length=L0, final_length=L1, final_length_taylor=L1_T, final_length_rigid_plastic=L1_rp,
-                 undeformed_length=X, yield_stress_used=Y, yield_stress_effective=Y_eff,
-                 yield_stress_taylor=Y_T, rho_u2_over_y=rho0 * U * U / Y_eff, t_taylor=t_T,
-                 kinetic_energy_fraction=ke_final, came_to_rest=rest, max_lateral_strain=float(lateral.max()),
-                 mushroom_radius=mushroom, mushroom_radius_ratio=mushroom / (0.5 * W), rod_particles=n_rod)
-    summary = (f"L1/L0={L1 / L0:.4f} L1_taylor/L0={L1_T / L0:.4f} X/L0={X / L0:.3f} "
-               f"L1_rigid_plastic/L0={L1_rp / L0:.4f} mushroom/R0={mushroom / (0.5 * W):.3f} ke={ke_final:.1e} ")
-    return finish("taylor-bar", sim, params, errors, extra, summary)
+    return _finish_rod(sim, params, E0, L0, L1, X, lateral, ke_final, rest, rho0, U, Y, Y_eff, t_T,
+                       dict(mushroom_radius=mushroom, mushroom_radius_ratio=mushroom / (0.5 * W), rod_particles=n_rod),
+                       f"mushroom/R0={mushroom / (0.5 * W):.3f} ")

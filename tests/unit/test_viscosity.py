@@ -2,7 +2,8 @@
 import numpy as np
 import pytest
 
-from impactflow.engine.viscosity import BALSARA_EPS, balsara_factors, clamp_alpha, switch_rates
+from impactflow.engine.stepping import clamp_array
+from impactflow.engine.viscosity import BALSARA_EPS, balsara_factors, switch_rates
 from impactflow.verification import run_problem
 
 
@@ -19,7 +20,7 @@ def test_switch_rate_hand_values():
     assert out[0] == pytest.approx(30.0 - 6.0)
     assert out[1] == pytest.approx(-(1.0 - 0.1) * 0.1 * 1.0 / 0.02)
     a = np.array([0.05, 0.5, 1.5])
-    clamp_alpha(a, 0.1, 1.0)
+    clamp_array(a, 0.1, 1.0)  # the engine's clamp of the switch's alpha
     assert list(a) == [0.1, 0.5, 1.0]
 
 
