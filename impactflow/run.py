@@ -69,6 +69,8 @@ SUMMARY_VARIABLES = {
                           "(2-D: kg per m of depth)"),
     "ejecta_mass_cumulative": ("kg", "cumulative ejecta mass M(>v): crossed mass with crossing speed >= "
                                      "ejecta_velocity"),
+    "beta_change_last_fifth": ("1", "relative change of beta over the last fifth of the run so far, "
+                                    "(beta(t) - beta(0.8 t)) / beta(t) (run.beta_tolerance stops on it)"),
     "crater_depth": ("m", "crater depth below the original surface"),
     "crater_radius": ("m", "crater radius at the original surface level"),
     "absorbed_momentum_z": ("kg m s-1", "z momentum taken out by the absorbing boundary layer"),
@@ -126,6 +128,7 @@ class Recorder:
         self.rows = {k: [] for k in SUMMARY_VARIABLES if k != "ejecta_mass_cumulative"}
         self.cumulative = []
         self.time = []
+        self.beta_then = 1.0  # beta at 0.8 t of the last output (the settling test's guard)
 
     def on_step(self, sim):
         self.detector.update(sim.p.x, sim.p.v, sim.p.m, sim.time)
@@ -140,6 +143,11 @@ class Recorder:
         beta_i, _ = dg.momentum_transfer(p.m, p.v, self.v_esc, st.projectile_mass * np.linalg.norm(st.impact_velocity),
                                          st.direction)
         ej = det.ejecta(self.v_esc)
+        p_normal = st.projectile_mass * float(-st.impact_velocity[-1])
+        _, beta_then, change = dg.beta_change_over_last_fraction(det.time, det.mass, det.velocity[:, -1],
+                                                                 np.sqrt(np.sum(det.velocity ** 2, axis=1)),
+                                                                 self.v_esc, p_normal, sim.time)
+        self.beta_then = beta_then
         # per-particle initial spacing (graded targets): h_cap = H_CAP_FACTOR x the initial h = hdx x spacing, and
         # the target particle that started nearest the impact point has st.spacing (the fine core)
         r0 = np.where(p.mat == TARGET, np.sum((p.extra.get("x0", p.x) - st.impact_point) ** 2, axis=1), np.inf)
@@ -148,7 +156,7 @@ class Recorder:
                                   spacing=sp, rho=p.rho, rho_min=CRATER_RHO_FRACTION * st.materials[0].bulk_density,
                                   lining=p.mat != TARGET)
         mass_e, mom_e, en_e = dg.conservation_errors(self.totals0, sim.totals_with_absorbed())
-        vals = dict(beta=beta, beta_along_impact=beta_u, beta_ejecta_direction=beta_e, beta_instantaneous=beta_i,
+        vals = dict(beta=beta, beta_change_last_fifth=change, beta_along_impact=beta_u, beta_ejecta_direction=beta_e, beta_instantaneous=beta_i,
                     ejecta_mass=float(np.sum(det.mass[ej])), crater_depth=depth, crater_radius=radius,
                     absorbed_momentum_z=float(sim.absorbed_momentum[-1]), absorbed_energy=sim.absorbed_energy,
                     mass_error=mass_e, momentum_error=mom_e, energy_error=en_e)
@@ -168,8 +176,8 @@ class Recorder:
     def restore(self, arrays):
         self.time = list(arrays["time"])
         self.cumulative = list(arrays["cumulative"])
-        for k in self.rows:
-            self.rows[k] = list(arrays[k])
+        for k in self.rows:  # a restart file written before a variable existed: NaN for its past outputs
+            self.rows[k] = list(arrays[k]) if k in arrays else [float("nan")] * len(self.time)
         self.detector.restore({k[3:]: a for k, a in arrays.items() if k.startswith("ej_")})
 
     def dataset(self, attrs):
@@ -407,11 +415,15 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
     provenance = dict(version=__version__, **env, scene=scene, seed=run["seed"], threads=attrs_base["threads"])
     attrs_base["provenance"] = provenance
 
-    def write(k):
+    tolerance = run.get("beta_tolerance") or 0.0
+
+    def write(k, settled=False):
         wall = wall_before + time.perf_counter() - t_wall0
         attrs = dict(attrs_base, wall_time_s=wall, steps=sim.stats.steps, limiting_criteria=sim.stats.limiting,
                      first_step_s=first_step.get("s", float("nan")), first_step_s_units="s",
-                     outputs_done=k, complete=int(k == len(out_times)))
+                     outputs_done=k, complete=int(k == len(out_times) or settled),
+                     end_reason="beta_settled" if settled else ("end_time" if k == len(out_times) else "running"),
+                     beta_tolerance=tolerance)
         write_netcdf(rec.dataset(attrs), outdir / "summary.nc")
         write_netcdf(rec.crossings_dataset(p.mat, v_esc), outdir / "ejecta.nc")
         if k in snapshots:  # before the restart point: a run stopped in between writes this one again
@@ -436,11 +448,16 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
         for k in range(k_start, k_stop):
             sim.run(out_times[k], on_step=on_step)
             vals = rec.record(sim)
-            wall = write(k + 1)
+            settled = dg.beta_settled(rec.beta_then, vals["beta_change_last_fifth"], tolerance)
+            wall = write(k + 1, settled)
             say(f"output {k + 1}/{len(out_times)} t = {sim.time:.4e} s step {sim.stats.steps} "
                 f"beta = {vals['beta']:.4f} ejecta = {vals['ejecta_mass']:.4g} kg "
                 f"crater depth = {vals['crater_depth']:.3g} m energy error = {vals['energy_error']:.2e} "
                 f"wall {wall:.1f} s beta_instantaneous = {vals['beta_instantaneous']:.4f}")
+            if settled:
+                say(f"# beta settled at t = {sim.time:.4g} s: it changed by {100 * vals['beta_change_last_fifth']:.3g} % "
+                    f"over the last fifth (run.beta_tolerance = {100 * tolerance:g} %); the run is complete")
+                break
     finally:
         log.close()
     return rec.dataset(dict(attrs_base, wall_time_s=wall_before + time.perf_counter() - t_wall0,

@@ -51,6 +51,9 @@ def tiny(**over):
     ({"resolution__projectile_cppr": 0.5}, ["resolution.projectile_cppr", ">= 1"]),
     ({"resolution__spacing": 0.3}, ["single particle", "resolution.projectile_cppr"]),
     ({"target__boundary": "sticky"}, ["target.boundary", "absorbing, free"]),
+    ({"projectile__alpha0": 0.5}, ["projectile.alpha0", ">= 1"]),
+    ({"projectile__alpha0": 2.0, "projectile__material": "iron"}, ["projectile.alpha0", "no porous preset",
+                                                                   "aluminium"]),
     ({"target__shape": "sphere", "target__boundary": "absorbing"}, ["target.boundary", "sphere"]),
 ])
 def test_bad_scene_is_rejected_naming_the_key(over, words):
@@ -119,6 +122,40 @@ def test_cli_bad_scene_exits_2_and_leaves_no_folder(tmp_path):
 
 
 # ---------------------------------------------------------------- set-up
+
+def test_porous_projectile_has_its_bulk_density_mass_and_crush_curve():
+    """Raducan et al. 2019's impactor: aluminium (matrix 2700 kg/m^3) at alpha_0 = 2.7, 310 kg, so
+    bulk 1000 kg/m^3 and radius (3 M / (4 pi 1000))^(1/3) = 0.4198 m; its crush curve is aluminium's
+    porous preset (Jutzi et al. 2008: P_e = 8e7, P_s = 7e8 Pa) rescaled to alpha_0 = 2.7."""
+    d = tiny(projectile__alpha0=2.7, projectile__mass=310.0, run__dimension="rz", projectile__angle=90.0,
+             target__radius=2.0)
+    del d["projectile"]["radius"]
+    s = load_scene(d)
+    st = build(s)
+    p = st.particles
+    proj = p.mat == PROJECTILE
+    assert st.projectile_radius == pytest.approx((3.0 * 310.0 / (4.0 * np.pi * 1000.0)) ** (1.0 / 3.0), rel=1e-12)
+    assert np.allclose(p.rho[proj], 1000.0)
+    assert float(np.sum(p.m[proj])) == pytest.approx(310.0, rel=1e-12)
+    m_p = st.materials[1]
+    assert m_p.alpha_0 == 2.7 and m_p.rho0 == 2700.0
+    assert (m_p.porosity.crush.P_e, m_p.porosity.crush.P_s) == (8.0e7, 7.0e8)
+    assert st.physics.porosity and any("porosity on: projectile alpha_0 = 2.7" in r for r in st.reasons)
+    assert not st.materials[0].has_porosity  # the target stays solid
+    from impactflow.engine.simulation import Simulation
+    sim = Simulation(p, st.materials, st.physics, damping=st.damping, h_cap=st.h_cap)
+    assert np.allclose(p.alpha[proj], 2.7) and np.allclose(p.alpha[~proj], 1.0)
+    sim.run(2.0e-4)
+    # the projectile crushes on impact: its front rings compact (alpha falls towards 1)
+    assert float(p.alpha[proj].min()) < 2.0
+    assert float(p.alpha[~proj].max()) == 1.0
+
+
+def test_an_unset_projectile_alpha0_keeps_job_ids():
+    from impactflow.campaign.spec import job_id
+    a = job_id(load_scene(tiny()))
+    assert "alpha0" not in load_scene(tiny())["projectile"] or load_scene(tiny())["projectile"]["alpha0"] is None
+    assert a != job_id(load_scene(tiny(projectile__alpha0=1.5)))
 
 def test_setup_masses_density_and_placement():
     s = load_scene(tiny(target__alpha0=1.5))
@@ -218,6 +255,42 @@ def test_tiny_impact_end_to_end_and_restart(tmp_path):
         for key in ("p_x", "p_v", "p_e", "p_S", "p_D13"):
             np.testing.assert_array_equal(a[key], b[key])
     ds.close(), part.close(), again.close()
+
+
+def test_a_run_stops_complete_once_beta_has_settled(tmp_path):
+    """run.beta_tolerance: the tiny impact, run to 1e-4 s without it, is cut at the first output
+    where beta changed by less than the tolerance over the last fifth; beta there is the full run's."""
+    ejecting = dict(projectile__velocity=5000.0, run__ejecta_height=0.05, run__end_time=4e-4,
+                    run__output_every=4e-5, run__escape_velocity=1.0)
+    run_scene(load_scene(tiny(**ejecting)), tmp_path / "full")
+    full = xr.open_dataset(tmp_path / "full" / "summary.nc")
+    change = full["beta_change_last_fifth"].values
+    assert full.attrs["end_reason"] == "end_time" and np.isnan(change).sum() == 0
+    # by hand from the crossings at the last output
+    ej = xr.open_dataset(tmp_path / "full" / "ejecta.nc")
+    t_end = float(dg_seconds(full["time"])[-1])
+    pz = ej["mass"].values * ej["v_y"].values * (ej["is_ejecta"].values == 1)
+    p_n = full.attrs["projectile_mass"] * 5000.0 * np.sin(np.radians(60.0))
+    b_now = 1.0 + pz[ej["time"].values <= t_end].sum() / p_n
+    b_then = 1.0 + pz[ej["time"].values <= 0.8 * t_end].sum() / p_n
+    assert b_now == pytest.approx(float(full["beta"][-1]), rel=1e-12)
+    assert change[-1] == pytest.approx((b_now - b_then) / b_now, rel=1e-9, abs=1e-15)
+    assert b_then > 1.0 and change[-1] > 0.0  # ejecta crossed before and during the last fifth
+    k = next(i for i in range(1, change.size) if change[i] < 0.05 and
+             1.0 + pz[ej["time"].values <= 0.8 * float(dg_seconds(full["time"])[i])].sum() / p_n > 1.0)
+    assert k < change.size - 1
+    cut = run_scene(load_scene(tiny(run__beta_tolerance=0.05, **ejecting)), tmp_path / "cut")
+    ds = xr.open_dataset(tmp_path / "cut" / "summary.nc")
+    assert ds.sizes["time"] == k + 1 and ds.attrs["complete"] == 1 and ds.attrs["end_reason"] == "beta_settled"
+    assert float(ds["beta"][-1]) == float(full["beta"][k])
+    assert "beta settled" in (tmp_path / "cut" / "log.txt").read_text()
+    assert cut.sizes["time"] == k + 1
+    full.close(), ej.close(), ds.close()
+
+
+def dg_seconds(t):
+    from impactflow.io import cf
+    return cf.seconds(t)
 
 
 def test_run_refuses_a_used_folder_and_a_restart_without_state(tmp_path):

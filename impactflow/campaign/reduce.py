@@ -45,6 +45,10 @@ FINAL_VARIABLES = {
     "momentum_error": ("1", "relative error of the total momentum"),
     "energy_error": ("1", "relative error of the total energy"),
     "impact_spacing": ("m", "the target's particle spacing at the impact point"),
+    "beta_change_last_fifth": ("1", "relative change of beta over the last fifth of the run, "
+                                    "(beta(t_end) - beta(0.8 t_end)) / beta(t_end)"),
+    "end_time": ("s", "simulated time the job reached (earlier than run.end_time when beta settled, "
+                      "run.beta_tolerance)"),
 }
 
 
@@ -106,6 +110,8 @@ def reduce_campaign(camp, write=True):
             for k in FINAL_VARIABLES:
                 if k == "impact_spacing":
                     finals[k][i] = float(s.attrs.get("spacing", np.nan))
+                elif k == "end_time":
+                    finals[k][i] = float(cf.seconds(s["time"])[-1])
                 elif k in s:
                     finals[k][i] = float(s[k].values[-1])
             cum[i] = s["ejecta_mass_cumulative"].values[-1]

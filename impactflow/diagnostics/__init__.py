@@ -10,7 +10,10 @@ from .convergence import richardson
 from .crater import crater
 from .ejecta import (
     EJECTA_VELOCITY_GRID,
+    SETTLING_FRACTION,
     EjectaDetector,
+    beta_change_over_last_fraction,
+    beta_settled,
     crossing_cumulative_mass,
     crossing_momentum_transfer,
     cumulative_ejecta_mass,
@@ -20,7 +23,8 @@ from .ejecta import (
 )
 
 __all__ = [
-    "EJECTA_VELOCITY_GRID", "EjectaDetector", "crossing_cumulative_mass", "crossing_momentum_transfer",
+    "EJECTA_VELOCITY_GRID", "SETTLING_FRACTION", "EjectaDetector", "beta_change_over_last_fraction", "beta_settled",
+    "crossing_cumulative_mass", "crossing_momentum_transfer",
     "cumulative_ejecta_mass", "ejecta_mask", "ejecta_mass", "momentum_transfer", "crater",
     "conservation_errors", "richardson",
 ]

@@ -24,6 +24,9 @@ when its speed |v| is at least the escape speed v_esc.
   beta = 1 exactly.
 - M(>v): crossed ejecta mass with crossing speed >= v on a fixed logarithmic
   grid (`EJECTA_VELOCITY_GRID`, m/s).
+- beta settling (`beta_change_over_last_fraction`): (beta(t) - beta((1 - f) t)) / beta(t), the
+  relative change of beta over the last fraction f of the run so far (f = 1/5: the criterion of
+  Raducan et al. 2019 set-up, campaigns/porosity_cohesion.toml), from the crossing times.
 - beta_instantaneous (the reference's "potentially ejected" criterion, kept
   as a separate diagnostic only): 1 + sum m v_z / p_proj,n over particles
   with v_z >= v_esc *now*, wherever they are.  It counts rebound and
@@ -160,3 +163,30 @@ def crossing_cumulative_mass(mass, speed, grid=EJECTA_VELOCITY_GRID):
     vs = speed[order]
     cum = np.concatenate([np.cumsum(mass[order][::-1])[::-1], [0.0]])
     return cum[np.searchsorted(vs, grid, side="left")]
+
+
+#: the part of the run over which beta's settling is measured (the last fifth)
+SETTLING_FRACTION = 0.2
+
+
+def beta_change_over_last_fraction(cross_time, mass, v_normal, speed, v_esc, p_normal, t,
+                                   fraction=SETTLING_FRACTION):
+    """(beta(t), beta((1 - fraction) t), their relative change (beta(t) - beta_earlier) / beta(t)).
+
+    cross_time (s), mass (kg), v_normal (m/s, the velocity component along the surface normal +z)
+    and speed (m/s) of the crossings; v_esc m/s; p_normal the projectile's momentum along -z
+    (kg m/s); t (s) the time now.  beta at a time counts the ejecta crossed up to it (inclusive).
+    """
+    ej = np.asarray(speed) >= v_esc
+    ct = np.asarray(cross_time)[ej]
+    pz = np.asarray(mass)[ej] * np.asarray(v_normal)[ej]
+    beta_now = 1.0 + float(np.sum(pz[ct <= t])) / p_normal
+    beta_then = 1.0 + float(np.sum(pz[ct <= (1.0 - fraction) * t])) / p_normal
+    return beta_now, beta_then, (beta_now - beta_then) / beta_now
+
+
+def beta_settled(beta_then, change, tolerance):
+    """True when beta has settled: some ejecta had crossed before the last fraction of the run
+    (beta_then > 1, so that a run is not 'settled' before its ejecta arrive) and the relative
+    change over it is below tolerance (a fraction, e.g. 0.01)."""
+    return bool(tolerance > 0.0 and beta_then > 1.0 and abs(change) < tolerance)

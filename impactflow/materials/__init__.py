@@ -10,12 +10,12 @@ rows and never look up a material by name.
 """
 from .library import describe, get, names, resolve
 from .material import COLLINS_FIELDS, EOS_PARAM_KEYS, UNITS, Material, MaterialError
-from .porous import porous, preset_for
+from .porous import porous, porous_matrices, preset_for
 from .porous_presets import POROUS_PRESETS, preset_porosity
 from .verification import ideal_gas, murnaghan
 
 __all__ = [
     "Material", "MaterialError", "EOS_PARAM_KEYS", "UNITS", "COLLINS_FIELDS",
     "get", "names", "resolve", "describe", "ideal_gas", "murnaghan",
-    "porous", "preset_for", "POROUS_PRESETS", "preset_porosity",
+    "porous", "porous_matrices", "preset_for", "POROUS_PRESETS", "preset_porosity",
 ]

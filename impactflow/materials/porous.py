@@ -10,6 +10,11 @@ from .material import MaterialError
 from .porous_presets import preset_porosity
 
 
+def porous_matrices():
+    """Comma-separated names of the library matrices that have a porous preset."""
+    return ", ".join(sorted(_PRESET_OF_MATRIX))
+
+
 def preset_for(matrix_name):
     """Name of the porous preset of a library matrix material (None if it has none)."""
     return _PRESET_OF_MATRIX.get(get(matrix_name).name)

@@ -94,6 +94,9 @@ SCHEMA = {
         "start_height": Key(float, None, "m", "height of the projectile centre above z = 0 at t = 0 "
                             "(default: just above the surface, radius + one spacing)"),
         "strength": Key(bool, True, "-", "false: the projectile is strengthless"),
+        "alpha0": Key(float, None, "-", "initial distention of a porous projectile (unset or 1: solid); its "
+                      "matrix density is the material's (or projectile.density) and its crush curve the "
+                      "material's porous preset (`impactflow materials`)", check=">=1"),
     },
     "resolution": {
         "target_particles": Key(int, 20000, "-", "approximate target particle count (ignored if spacing > 0)",
@@ -138,6 +141,9 @@ SCHEMA = {
         "seed": Key(int, 1, "-", "RNG seed (flaws)"),
         "allow_unvalidated_rz": Key(bool, None, "-", "no longer needed (RZ impact scenes run without it since "
                                     "2026-12-17); accepted so that older scene files still load"),
+        "beta_tolerance": Key(float, None, "-", "stop early, as complete, once beta has changed by less than this "
+                              "fraction over the last fifth of the run (checked at each output; end_time is then "
+                              "the longest run; unset: run to end_time)", check="positive"),
         "max_wall_s": Key(float, 0.0, "s", "stop with an error after this wall time (0: no limit)",
                           check="nonnegative"),
     },

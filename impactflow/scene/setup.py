@@ -114,6 +114,15 @@ def scene_materials(s):
         proj = proj.with_overrides(rho0=pr["density"], name=f"{proj.name} (rho0={pr['density']:g})")
     if not pr["strength"] and proj.has_strength:
         proj = _strengthless(proj)
+    a0p = pr.get("alpha0") or 1.0
+    if a0p > 1.0:
+        # a porous projectile (e.g. Raducan et al. 2019's 63 % porous aluminium): the matrix's
+        # porous preset, its crush curve rescaled to alpha_0 like a target's
+        preset = mats.preset_for(pr["material"])
+        if preset is None:
+            raise mats.MaterialError(f"projectile.alpha0 = {a0p:g}: material {pr['material']!r} has no porous "
+                                     f"preset (presets exist for: {mats.porous_matrices()})")
+        proj = mats.porous(proj, a0p, preset=preset, name=f"{proj.name}(alpha_0={a0p:g})")
     return target, proj
 
 
@@ -121,10 +130,11 @@ def select_physics(s, target, proj):
     """(flags, reasons): which physics run and why the others are left out."""
     any_strength = target.has_strength or proj.has_strength
     reasons = []
-    if target.has_porosity:
-        reasons.append(f"porosity on: target alpha_0 = {target.alpha_0:g} ({target.porosity.crush.kind} crush "
-                       f"curve, {target.porosity.evolution})")
-    else:
+    porous = [(who, m) for who, m in (("target", target), ("projectile", proj)) if m.has_porosity]
+    for who, m in porous:
+        reasons.append(f"porosity on: {who} alpha_0 = {m.alpha_0:g} ({m.porosity.crush.kind} crush "
+                       f"curve, {m.porosity.evolution})")
+    if not porous:
         reasons.append("porosity off: alpha_0 = 1")
     for who, m in (("target", target), ("projectile", proj)):
         if not m.has_strength:
@@ -146,7 +156,7 @@ def select_physics(s, target, proj):
     g = s["run"].get("gravity") or 0.0
     reasons.append(f"gravity on: {g:g} m/s^2 along -z, lithostatic initial state" if g > 0.0
                    else "gravity off: no body force in the scene")
-    return dict(strength=any_strength, fracture=fracture, porosity=target.has_porosity), reasons
+    return dict(strength=any_strength, fracture=fracture, porosity=bool(porous)), reasons
 
 
 def target_positions(t, dim, dx, kind, axisymmetric=False):
@@ -263,7 +273,7 @@ def build(s):
     flags, reasons = select_physics(s, target, proj)
     warnings = []
     # projectile
-    rho_p = proj.rho0
+    rho_p = proj.bulk_density  # a porous projectile: its matrix density over alpha_0
     if pr["radius"] is not None:
         r_p = pr["radius"]
         M = (4.0 / 3.0) * math.pi * r_p ** 3 * rho_p

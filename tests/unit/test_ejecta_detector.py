@@ -71,3 +71,23 @@ def test_cumulative_mass_from_crossing_speeds():
     speed = np.array([0.5, 5.0, 50.0])
     grid = np.array([0.1, 1.0, 5.0, 10.0, 100.0])
     assert dg.crossing_cumulative_mass(mass, speed, grid).tolist() == [7.0, 6.0, 6.0, 4.0, 0.0]
+
+
+def test_beta_change_over_the_last_fifth_by_hand():
+    """Crossings (time s, mass kg, v_z m/s, speed m/s) against a 100 kg m/s projectile, at t = 10 s:
+    beta(10) counts all ejecta, 1 + (2 x 10 + 1 x 5 + 4 x 2.5) / 100 = 1.35; beta(8) leaves out the one
+    at 9 s (4 kg at 2.5 m/s): 1.25; the one at 5 s is below v_esc = 1 m/s and never counts."""
+    t = np.array([1.0, 5.0, 7.0, 9.0])
+    m = np.array([2.0, 50.0, 1.0, 4.0])
+    vz = np.array([10.0, 0.5, 5.0, 2.5])
+    speed = np.array([10.0, 0.5, 5.0, 2.5])
+    now, then, change = dg.beta_change_over_last_fraction(t, m, vz, speed, 1.0, 100.0, 10.0)
+    assert (now, then) == (pytest.approx(1.35), pytest.approx(1.25))
+    assert change == pytest.approx(0.10 / 1.35)
+    # a crossing exactly at 0.8 t counts in the earlier beta
+    assert dg.beta_change_over_last_fraction(t, m, vz, speed, 1.0, 100.0, 8.75)[1] == pytest.approx(1.25)
+    assert not dg.beta_settled(then, change, 0.05)
+    assert dg.beta_settled(then, change, 0.08)
+    # nothing crossed before the last fifth: not settled, whatever the change
+    assert not dg.beta_settled(1.0, 0.0, 0.01)
+    assert not dg.beta_settled(1.3, 0.0, 0.0)  # no tolerance: never
