@@ -31,7 +31,7 @@ from .particles import EVOLVED, Particles
 from .porous import PorosityTable, distention_rates, project_distention
 from .rates import gradient_correction, pair_rates, summation_density
 from .solid import artificial_stress, momentum_stress_scale, solid_project, solid_rates
-from .viscosity import balsara_factors, switch_rates
+from .viscosity import balsara_factors, switch_floor, switch_rates
 
 #: largest sigma_max dt of the absorbing layer's explicit drag (engine.boundary)
 DAMPING_DT_FRACTION = 0.5
@@ -103,6 +103,9 @@ class Physics:
     av_switch: bool = False
     av_alpha_min: float = 0.1
     av_decay: float = 0.1
+    # False (default): the switch is limited in solids, alpha stays av_alpha where a particle carries
+    # shear stress (engine.viscosity.switch_floor); True: it acts there too (breaks spall and rings)
+    av_switch_solids: bool = False
     balsara: bool = False
 
     def active(self):
@@ -317,6 +320,10 @@ class Simulation:
                 p.visc_alpha = np.full(n, float(ph.av_alpha))  # every particle starts fully viscous
             self.half.visc_alpha = p.visc_alpha.copy()
             self.rates["visc_alpha"] = np.zeros(n)
+            # the level alpha decays to: av_alpha_min, or av_alpha where a particle carries shear
+            # stress (set per evaluation by switch_floor unless the switch acts in solids too)
+            self.alpha_floor = np.full(n, float(ph.av_alpha_min))
+            self._floor_varies = bool(ph.strength and not ph.av_switch_solids)
         elif p.visc_alpha is not None:
             p.visc_alpha = None
             self.half.visc_alpha = None
@@ -478,8 +485,7 @@ class Simulation:
             if self.balsara is not None:  # the next evaluation's shear limiter
                 balsara_factors(self.dim, gradv, self.cs, p.h, self.balsara)
             if ph.av_switch:
-                switch_rates(p.h, self.cs, p.rho, r["rho"], p.visc_alpha, ph.av_alpha_min, ph.av_alpha,
-                             ph.av_decay, r["visc_alpha"])
+                self._switch_rates(p)
             n_pairs = int(nbr_start[-1])
             if ph.evolve_h:
                 stepping.smoothing_length_rate(self.dim, p.h, p.rho, r["rho"], r["h"])
@@ -564,9 +570,17 @@ class Simulation:
         if self.balsara is not None:  # the next evaluation's shear limiter: div v with v_r/r, the (r, z) curl
             balsara_factors(3, gradv, self.cs, p.h, self.balsara)
         if ph.av_switch:  # with the hoop terms' v_r/r in the compression rate
-            switch_rates(p.h, self.cs, p.rho, r["rho"], p.visc_alpha, ph.av_alpha_min, ph.av_alpha,
-                         ph.av_decay, r["visc_alpha"])
+            self._switch_rates(p)
         return int(nbr_start[-1])
+
+    def _switch_rates(self, p):
+        """The viscosity switch's d alpha/dt (engine.viscosity), its floor per particle first."""
+        ph = self.ph
+        if self._floor_varies:
+            switch_floor(p.mat, self.mt.mu, self.mt.e_melt, self.mt.damage_relieves_stress, p.e, p.D13,
+                         float(ph.av_alpha_min), float(ph.av_alpha), self.alpha_floor)
+        switch_rates(p.h, self.cs, p.rho, self.rates["rho"], p.visc_alpha, self.alpha_floor, ph.av_alpha,
+                     ph.av_decay, self.rates["visc_alpha"])
 
     def _neighbour_lists(self, p, x=None, h=None):
         """Neighbour lists of p (or of the positions x and smoothing lengths h given: RZ's extended set)."""

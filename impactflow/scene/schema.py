@@ -158,6 +158,9 @@ SCHEMA = {
                          "between av_alpha_min and av_alpha (docs/physics.md); unset or false: alpha = av_alpha "
                          "everywhere"),
         "av_alpha_min": Key(float, None, "-", "the switch's lowest alpha (default 0.1)", check="nonnegative"),
+        "av_switch_solids": Key(bool, None, "-", "true: the switch also lowers alpha in particles that carry "
+                                "shear stress; unset or false: it is limited there (alpha = av_alpha in intact, "
+                                "unmelted solids; it acts in fluids, melt and fully damaged von Mises rock)"),
         "balsara": Key(bool, None, "-", "true: Balsara's (1995) shear limiter on the viscosity (in RZ with "
                        "the hoop divergence v_r/r); unset or false: off"),
         "artificial_stress": Key(float, 0.0, "-", "Monaghan artificial stress epsilon (0: off)", check="nonnegative"),

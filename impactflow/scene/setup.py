@@ -389,7 +389,8 @@ def build(s):
                    f"above the pre-impact surface with speed >= {run['escape_velocity']:g} m/s")
     physics = Physics(dim=dim, kernel=ph["kernel"], courant=ph["courant"], av_alpha=ph["av_alpha"],
                       av_beta=ph["av_beta"], conductivity=ph["conductivity"] or 0.0,
-                      av_switch=bool(ph["av_switch"]), balsara=bool(ph["balsara"]),
+                      av_switch=bool(ph["av_switch"]), av_switch_solids=bool(ph["av_switch_solids"]),
+                      balsara=bool(ph["balsara"]),
                       av_alpha_min=0.1 if ph["av_alpha_min"] is None else ph["av_alpha_min"],
                       artificial_stress=ph["artificial_stress"],
                       particle_spacing=dx, gradient_correction=ph["gradient_correction"], seed=run["seed"],

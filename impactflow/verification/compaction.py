@@ -40,7 +40,7 @@ from .registry import register
 
 DEFAULTS = dict(resolution=400, alpha0=1.275, piston_velocity=458.0, P_e=8.0e7, P_s=7.0e8, t_end=3.5e-6,
                 hdx=1.3, piston_layers=6, density="continuity", courant=0.3, av_alpha=1.0, av_beta=2.0, domain_factor=1.25,
-                evolution="alpha_rho", av_switch=False)
+                evolution="alpha_rho", av_switch=False, av_switch_solids=False)
 
 
 def _crossing(x, f, level, from_right):

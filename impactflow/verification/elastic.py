@@ -25,7 +25,7 @@ from .common import finish, gas_core_physics, ring_lattice
 from .registry import register
 
 WAVE_DEFAULTS = dict(resolution=100, K=1.0, mu=0.3, rho0=1.0, amplitude=1e-4, length=1.0, crossings=1.0,
-                     hdx=2.0, courant=0.3, av_alpha=1.0, av_beta=2.0, kernel="cubic", av_switch=False)
+                     hdx=2.0, courant=0.3, av_alpha=1.0, av_beta=2.0, kernel="cubic", av_switch=False, av_switch_solids=False)
 
 
 @register("elastic-wave", "1-D longitudinal elastic wave in a periodic bar; speed vs sqrt((K + 4 mu/3)/rho)",
@@ -64,7 +64,7 @@ def run_wave(params):
 
 
 ROT_DEFAULTS = dict(resolution=20, radius=1.0, omega=1.0, rho0=1.0, K=1.0, mu=1.0, S_xx=1e-3, S_xy=5e-4,
-                    turns=1.0, steps_per_turn=400, hdx=1.3, kernel="cubic", av_switch=False, balsara=False)
+                    turns=1.0, steps_per_turn=400, hdx=1.3, kernel="cubic", av_switch=False, av_switch_solids=False, balsara=False)
 
 
 @register("rotation", "rigidly rotating pre-stressed 2-D disk: S co-rotates and J2 is conserved (Jaumann terms)",

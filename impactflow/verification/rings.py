@@ -77,7 +77,7 @@ from .registry import VerificationError, register
 DEFAULTS = dict(resolution=5, r_inner=3.0, r_outer=4.0, centre=5.0, speed=0.059, rho0=1.0, K=1.0, mu=0.22,
                 artificial_stress=0.3, artificial_stress_n=4.0, t_end=180.0, output_every=2.0, hdx=1.5,
                 courant=0.3, av_alpha=1.0, av_beta=1.0, gradient_correction=False, kernel="cubic",
-                bond_stretch=1.5, av_switch=False)
+                bond_stretch=1.5, av_switch=False, av_switch_solids=False)
 
 
 def ring_lattice(r_inner, r_outer, dp):

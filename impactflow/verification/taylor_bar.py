@@ -110,7 +110,7 @@ from .registry import VerificationError, register
 DEFAULTS = dict(resolution=10, material="aluminium", velocity=220.0, width=0.01, aspect=5.0, yield_stress=0.0,
                 melt_softening=False, wall="particles", wall_layers=4, wall_half_width=2.0, hdx=1.5,
                 kernel="cubic", gradient_correction=True, artificial_stress=0.0, courant=0.3, av_alpha=1.0,
-                av_beta=2.0, ke_stop=0.01, settle=0.15, t_max=2.0, undeformed_strain=0.01, av_switch=False,
+                av_beta=2.0, ke_stop=0.01, settle=0.15, t_max=2.0, undeformed_strain=0.01, av_switch=False, av_switch_solids=False,
                 geometry="plane")
 
 

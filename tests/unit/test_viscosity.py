@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from impactflow.engine.stepping import clamp_array
-from impactflow.engine.viscosity import BALSARA_EPS, balsara_factors, switch_rates
+from impactflow.engine.viscosity import BALSARA_EPS, balsara_factors, switch_floor, switch_rates
 from impactflow.verification import run_problem
 
 
@@ -16,12 +16,33 @@ def test_switch_rate_hand_values():
     drho = np.array([100.0, -5.0])
     alpha = np.array([0.4, 1.0])
     out = np.zeros(2)
-    switch_rates(h, cs, rho, drho, alpha, 0.1, 1.0, 0.1, out)
+    switch_rates(h, cs, rho, drho, alpha, np.full(2, 0.1), 1.0, 0.1, out)
     assert out[0] == pytest.approx(30.0 - 6.0)
     assert out[1] == pytest.approx(-(1.0 - 0.1) * 0.1 * 1.0 / 0.02)
     a = np.array([0.05, 0.5, 1.5])
     clamp_array(a, 0.1, 1.0)  # the engine's clamp of the switch's alpha
     assert list(a) == [0.1, 0.5, 1.0]
+
+
+def test_switch_floor_holds_alpha_max_where_shear_stress_is_carried():
+    """Materials: 0 a von Mises solid (mu 30 GPa, melts at 1 MJ/kg), 1 a Collins rock (damage acts
+    through the yield surface), 2 a fluid (mu = 0).  Particles: intact solid; melted solid; fully
+    damaged von Mises (carries no S); fully damaged Collins rock (still has Y_d: carries S); fluid."""
+    mat = np.array([0, 0, 0, 1, 2])
+    mu = np.array([3e10, 2e10, 0.0])
+    e_melt = np.array([1e6, np.inf, np.inf])
+    relieves = np.array([1, 0, 1])
+    e = np.array([1e5, 2e6, 1e5, 1e5, 1e5])
+    D13 = np.array([0.5, 0.0, 1.0, 1.0, 0.0])
+    out = np.zeros(5)
+    switch_floor(mat, mu, e_melt, relieves, e, D13, 0.1, 1.0, out)
+    assert list(out) == [1.0, 0.1, 0.1, 1.0, 0.1]
+    switch_floor(mat, mu, e_melt, relieves, e, None, 0.1, 1.0, out)  # no damage field
+    assert list(out) == [1.0, 0.1, 1.0, 1.0, 0.1]
+    # the rate decays towards each particle's own floor: at alpha = 1 an intact solid stays put
+    rate = np.zeros(5)
+    switch_rates(np.full(5, 0.01), np.ones(5), np.ones(5), np.zeros(5), np.ones(5), out, 1.0, 0.1, rate)
+    assert rate[0] == 0.0 and rate[2] == 0.0 and rate[1] == pytest.approx(-0.9 * 0.1 / 0.01)
 
 
 def test_balsara_is_one_in_compression_and_zero_in_shear_and_rotation():

@@ -2,13 +2,17 @@
 
 Grad-h needs summation density and no strength, so it stays with the gas problems; the viscosity
 switch (engine.viscosity) can run anywhere and is off by default in the solid problems and impact
-scenes.  With it on, the problems below keep their own tests' bounds (figures measured
-2026-12-17 on the 2-core VM).  All of them are `slow`: each switch-on variant of the solid pair
-loop is a kernel numba compiles on its own (10-30 s on a cold cache).  Not here: `spall`, which the switch breaks (with alpha_min = 0.1 the
-ringing behind the weak compressive pulse is no longer damped and fractures the whole bar: damage
-outside the spall zone 1.0, spall-plane error 0.42; alpha_min = 0.8 still gives 0.5), and `rings`,
-where it lets 8.6 % of the bonds break (bound 5 %; off: 0.7 %).  That is why the switch is off by
-default for solids.  `rotation` is unchanged by it (J2 drift 9.7e-5, co-rotation error 2.1e-3).
+scenes.  With it on, the problems below keep their own tests' bounds (figures measured on the
+2-core VM).  All of them are `slow`: each switch-on variant of the solid pair loop is a kernel
+numba compiles on its own (10-30 s on a cold cache).
+
+The switch is limited in solids by default (2026-12-18): alpha stays av_alpha where a particle
+carries shear stress (engine.viscosity.switch_floor).  Acting there too (av_switch_solids = 1),
+it breaks `spall`: with alpha_min = 0.1 the ringing behind the weak compressive pulse is no
+longer damped and fractures the whole bar (damage outside the spall zone 1.0, spall-plane error
+0.42; alpha_min = 0.8 still gives 0.5), and in `rings` it lets 8.6 % of the bonds break (bound
+5 %; off: 0.7 %).  Limited, both keep their switch-off figures (spall 0.032 / 0.14, rings 0.73 %).
+`rotation` and `elastic-wave` are unchanged by it either way.
 """
 import numpy as np
 import pytest
@@ -20,15 +24,15 @@ from impactflow.verification import run_problem
 def test_elastic_wave_with_the_switch():
     r = run_problem("elastic-wave", ["av_switch=1"], resolution=100)
     print(r.summary)
-    assert r.errors["wave_speed_error"] < 0.02  # 0.0034 (off: 0.0028)
+    assert r.errors["wave_speed_error"] < 0.02  # limited in solids: 0.0028, as off (acting there: 0.0034)
 
 
 @pytest.mark.slow  # each compiles its own kernel variant (10-20 s on a cold cache)
 def test_taylor_bar_with_the_switch():
     r = run_problem("taylor-bar", ["av_switch=1"], resolution=10)
     print(r.summary)
-    assert r.errors["length_error"] < 0.10  # 0.013 (off: 0.006)
-    assert r.errors["yield_stress_error"] < 0.10  # 0.067 (off: 0.038)
+    assert r.errors["length_error"] < 0.10  # 0.0052 limited in solids, 0.013 acting there (off: 0.0062)
+    assert r.errors["yield_stress_error"] < 0.10  # 0.032 limited, 0.067 acting there (off: 0.038)
     assert r.errors["energy_error"] < 1e-3
 
 
@@ -38,6 +42,25 @@ def test_compaction_with_the_switch():
     print(r.summary)
     for key in ("rho_plateau_error", "P_plateau_error", "alpha_plateau_error", "shock_position_error"):
         assert r.errors[key] < 0.03  # P 0.0093, shock 0.018 (off: 0.0117, 0.021)
+
+
+@pytest.mark.slow  # its own kernel variant (strength, fracture and the switch)
+def test_spall_with_the_switch_limited_in_solids_and_acting_there():
+    limited = run_problem("spall", ["av_switch=1"], resolution=300)
+    print(limited.summary)
+    assert limited.errors["spall_plane_error"] < 0.2  # 0.032, as off
+    assert limited.errors["damage_outside_zone"] < 0.5  # 0.14, as off
+    acting = run_problem("spall", ["av_switch=1", "av_switch_solids=1"], resolution=300)
+    print(acting.summary)
+    # why the default limits it: the undamped ringing fractures the whole bar
+    assert acting.errors["damage_outside_zone"] > 0.5  # 1.0
+
+
+@pytest.mark.slow  # its own kernel variant (about 1 min run)
+def test_rings_with_the_switch_limited_in_solids():
+    r = run_problem("rings", ["av_switch=1"], resolution=5)
+    print(r.summary)
+    assert r.errors["broken_bond_fraction"] < 0.05  # 0.0073 (off: 0.007; acting in solids: 0.086)
 
 
 @pytest.mark.slow  # its own kernel variant (strength, fracture and the switch)
