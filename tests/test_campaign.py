@@ -241,6 +241,18 @@ def test_smoke_campaign_end_to_end_and_analysis_script(tmp_path):
                            str(png)], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert _png(png)
+    # every job as a row, with the time it reached and beta's last-fifth change (also in campaign.nc)
+    done = subprocess.run([sys.executable, str(root / "analysis" / "campaign_table.py"), str(out)],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    ds = xr.open_dataset(out / "campaign.nc")
+    lines = done.stdout.strip().splitlines()
+    assert len(lines) == 2 + ds["job_id"].size and "t_reached" in lines[0] and "change_last_fifth" in lines[0]
+    assert all("| ok |" in row for row in lines[2:])
+    t_end = float(np.unique(ds["end_time"].values)[0])
+    assert ds["end_time"].attrs["units"] == "s" and ds["beta_change_last_fifth"].attrs["units"] == "1"
+    assert all(f"| {t_end:.3f} |" in row for row in lines[2:])
+    ds.close()
 
 
 def test_richardson_recovers_a_known_order():

@@ -62,8 +62,9 @@ that window (the layer's echo of what the grading let through), for
 information.
 
 Numerics (both): cubic spline kernel, hdx = 1.3 (the scenes' default),
-continuity density, evolve_h = False (h stays hdx x the particle's own
-spacing, also across the grading, as in the graded set-up), Courant 0.3,
+continuity density, evolving h (the default of every problem since 2026-12-18;
+``--set evolve_h=0`` keeps h at hdx x the particle's own spacing, also across the
+grading: the reflections agree to 1e-5), Courant 0.3,
 strength on (no yield), and the default artificial viscosity av_alpha = 1,
 av_beta = 2 (what the impact runs use; ``--set av_alpha=0 av_beta=0``
 measures without its damping of the pulse); one numba thread (the bars
@@ -91,10 +92,10 @@ from .registry import VerificationError, register
 _COMMON = dict(shape="bump", amplitude=1e-4, K=1.0, mu=0.3, rho0=1.0, hdx=1.3, courant=0.3, av_alpha=1.0,
                av_beta=2.0, kernel="cubic", figure="")
 
-ABSORBING_DEFAULTS = dict(resolution=10, boundary="absorbing", layers=float(DEFAULT_LAYERS),
+ABSORBING_DEFAULTS = dict(evolve_h=True, resolution=10, boundary="absorbing", layers=float(DEFAULT_LAYERS),
                           strength=float(DEFAULT_STRENGTH), **_COMMON)
 
-GRADED_DEFAULTS = dict(resolution=20, ratio=1.05, coarse=4.0, coarse_length=3.0, layers=float(DEFAULT_LAYERS),
+GRADED_DEFAULTS = dict(evolve_h=True, resolution=20, ratio=1.05, coarse=4.0, coarse_length=3.0, layers=float(DEFAULT_LAYERS),
                        strength=float(DEFAULT_STRENGTH), **_COMMON)
 
 # geometry, in pulse widths W = 1 m
@@ -133,7 +134,7 @@ def _simulation(params, x, spacing, sigma):
                          params["hdx"] * spacing)
     p.S = (-(4.0 / 3.0) * mu * strain).reshape(n, 1, 1).copy()
     phys = Physics(dim=1, kernel=params["kernel"], courant=params["courant"], av_alpha=params["av_alpha"],
-                   av_beta=params["av_beta"], strength=True, evolve_h=False)
+                   av_beta=params["av_beta"], strength=True, evolve_h=bool(params["evolve_h"]))
     sim = Simulation(p, [mat], phys, damping=sigma)
     sim.refresh()  # P of the initial state, for the t = 0 sample
     return sim, c_l

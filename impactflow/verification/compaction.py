@@ -38,7 +38,7 @@ from . import compaction_exact
 from .common import finish, gas_core_physics
 from .registry import register
 
-DEFAULTS = dict(resolution=400, alpha0=1.275, piston_velocity=458.0, P_e=8.0e7, P_s=7.0e8, t_end=3.5e-6,
+DEFAULTS = dict(evolve_h=True, resolution=400, alpha0=1.275, piston_velocity=458.0, P_e=8.0e7, P_s=7.0e8, t_end=3.5e-6,
                 hdx=1.3, piston_layers=6, density="continuity", courant=0.3, av_alpha=1.0, av_beta=2.0, domain_factor=1.25,
                 evolution="alpha_rho", av_switch=False, av_switch_solids=False)
 
@@ -79,7 +79,7 @@ def run(params):
     v = np.where(x < 0.0, u_p, 0.0)
     p = Particles.create(x[:, None], v[:, None], rho0 * dx, rho0, 0.0, params["hdx"] * dx)
     p.driven = x < 0.0
-    phys = Physics(dim=1, porosity=mat.has_porosity, evolve_h=False, courant=params["courant"],
+    phys = Physics(dim=1, porosity=mat.has_porosity, evolve_h=bool(params["evolve_h"]), courant=params["courant"],
                    av_alpha=params["av_alpha"], av_beta=params["av_beta"], **gas_core_physics(params))
     sim = Simulation(p, [mat], phys, v_drive=v[:, None].copy())
     sim.run(t_end)

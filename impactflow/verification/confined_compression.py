@@ -37,7 +37,7 @@ from ..materials import get
 from .common import finish
 from .registry import VerificationError, register
 
-DEFAULTS = dict(resolution=400, material="basalt", strength_model="collins", piston_velocity=100.0,
+DEFAULTS = dict(evolve_h=True, resolution=400, material="basalt", strength_model="collins", piston_velocity=100.0,
                 length=0.2, hdx=1.3, piston_layers=6, courant=0.3, damage=0.0)
 
 
@@ -75,7 +75,7 @@ def run(params):
     c_l = math.sqrt((K + 4.0 * G / 3.0) / rho0)
     c_b = math.sqrt(K / rho0)
     t_end = 0.8 * L / c_l
-    phys = Physics(dim=1, strength=True, evolve_h=False, courant=params["courant"])
+    phys = Physics(dim=1, strength=True, evolve_h=bool(params["evolve_h"]), courant=params["courant"])
     sim = Simulation(p, [mat], phys, v_drive=v[:, None].copy())
     sim.run(t_end)
 

@@ -24,7 +24,7 @@ from ..physics.strength import second_invariant
 from .common import finish, gas_core_physics, ring_lattice
 from .registry import register
 
-WAVE_DEFAULTS = dict(resolution=100, K=1.0, mu=0.3, rho0=1.0, amplitude=1e-4, length=1.0, crossings=1.0,
+WAVE_DEFAULTS = dict(evolve_h=True, resolution=100, K=1.0, mu=0.3, rho0=1.0, amplitude=1e-4, length=1.0, crossings=1.0,
                      hdx=2.0, courant=0.3, av_alpha=1.0, av_beta=2.0, kernel="cubic", av_switch=False, av_switch_solids=False)
 
 
@@ -44,7 +44,7 @@ def run_wave(params):
     p = Particles.create(x[:, None], v[:, None], rho0 * dx, rho, 0.0, params["hdx"] * dx)
     p.S = (-(4.0 / 3.0) * mu * strain).reshape(n, 1, 1).copy()  # S_xx = 4/3 mu eps_xx, eps_xx = -delta
     phys = Physics(dim=1, kernel=params["kernel"], courant=params["courant"], av_alpha=params["av_alpha"],
-                   av_beta=params["av_beta"], box=(L,), strength=True, evolve_h=False, **gas_core_physics(params))
+                   av_beta=params["av_beta"], box=(L,), strength=True, evolve_h=bool(params["evolve_h"]), **gas_core_physics(params))
     sim = Simulation(p, [mat], phys)
     times, phases = [], []
 
@@ -63,7 +63,7 @@ def run_wave(params):
     return finish("elastic-wave", sim, params, errors, extra, f"wave_speed={speed:.6g} c_l={c_l:.6g} ")
 
 
-ROT_DEFAULTS = dict(resolution=20, radius=1.0, omega=1.0, rho0=1.0, K=1.0, mu=1.0, S_xx=1e-3, S_xy=5e-4,
+ROT_DEFAULTS = dict(evolve_h=True, resolution=20, radius=1.0, omega=1.0, rho0=1.0, K=1.0, mu=1.0, S_xx=1e-3, S_xy=5e-4,
                     turns=1.0, steps_per_turn=400, hdx=1.3, kernel="cubic", av_switch=False, av_switch_solids=False, balsara=False)
 
 
@@ -86,7 +86,7 @@ def run_rotation(params):
                          params["hdx"] * dx)
     p.S = np.repeat(S0[None], n, axis=0)
     sim = Simulation(p, [mat], Physics(dim=2, kernel=params["kernel"], strength=True, gradient_correction=True,
-                                       evolve_h=False, **gas_core_physics(params)))
+                                       evolve_h=bool(params["evolve_h"]), **gas_core_physics(params)))
     period = 2.0 * math.pi / w
     nsteps = int(params["steps_per_turn"] * params["turns"])
     dt = params["turns"] * period / nsteps
@@ -127,7 +127,7 @@ def run_rotation(params):
     return finish("rotation", sim, params, errors, extra)
 
 
-RZ_WAVE_DEFAULTS = dict(resolution=80, K=1.0, mu=0.3, rho0=1.0, amplitude=1e-4, length=1.0, radius=0.5,
+RZ_WAVE_DEFAULTS = dict(evolve_h=True, resolution=80, K=1.0, mu=0.3, rho0=1.0, amplitude=1e-4, length=1.0, radius=0.5,
                         width=0.05, travel=0.25, hdx=1.3, courant=0.3, av_alpha=1.0, av_beta=2.0, kernel="cubic")
 
 
@@ -159,7 +159,7 @@ def run_wave_rz(params):
     S[:, 1, 1] = -(4.0 / 3.0) * mu * delta
     p.S = S
     phys = Physics(dim=2, geometry="rz", kernel=params["kernel"], courant=params["courant"],
-                   av_alpha=params["av_alpha"], av_beta=params["av_beta"], strength=True, evolve_h=False)
+                   av_alpha=params["av_alpha"], av_beta=params["av_beta"], strength=True, evolve_h=bool(params["evolve_h"]))
     sim = Simulation(p, [mat], phys)
     r_rows = dx * (np.arange(n_r) + 0.5)
     r_row = r_rows[np.argmin(np.abs(r_rows - 0.2 * R_c))]  # the lattice row nearest r = 0.2 radius

@@ -74,7 +74,7 @@ from ..materials import murnaghan
 from .common import finish, gas_core_physics
 from .registry import VerificationError, register
 
-DEFAULTS = dict(resolution=5, r_inner=3.0, r_outer=4.0, centre=5.0, speed=0.059, rho0=1.0, K=1.0, mu=0.22,
+DEFAULTS = dict(evolve_h=True, resolution=5, r_inner=3.0, r_outer=4.0, centre=5.0, speed=0.059, rho0=1.0, K=1.0, mu=0.22,
                 artificial_stress=0.3, artificial_stress_n=4.0, t_end=180.0, output_every=2.0, hdx=1.5,
                 courant=0.3, av_alpha=1.0, av_beta=1.0, gradient_correction=False, kernel="cubic",
                 bond_stretch=1.5, av_switch=False, av_switch_solids=False)
@@ -109,7 +109,7 @@ def run_rings(params):
     mat = murnaghan(params["K"], 1.0, rho0, name="linear-elastic", shear_modulus=params["mu"],
                     yield_stress=1e30)
     phys = Physics(dim=2, kernel=params["kernel"], courant=params["courant"], av_alpha=params["av_alpha"],
-                   av_beta=params["av_beta"], strength=True, evolve_h=False,
+                   av_beta=params["av_beta"], strength=True, evolve_h=bool(params["evolve_h"]),
                    gradient_correction=params["gradient_correction"],
                    artificial_stress=params["artificial_stress"],
                    artificial_stress_n=params["artificial_stress_n"], particle_spacing=dp, **gas_core_physics(params))

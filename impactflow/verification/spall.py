@@ -18,7 +18,7 @@ from ..materials import get
 from .common import finish, gas_core_physics
 from .registry import register
 
-DEFAULTS = dict(resolution=300, material="basalt", flyer_thickness=0.1, target_thickness=0.3,
+DEFAULTS = dict(evolve_h=True, resolution=300, material="basalt", flyer_thickness=0.1, target_thickness=0.3,
                 flyer_velocity=20.0, t_factor=1.3, hdx=2.0, seed=1, av_switch=False, av_switch_solids=False)
 
 
@@ -31,7 +31,7 @@ def run(params):
     x = -a + dx * (np.arange(n) + 0.5)
     v = np.where(x < 0.0, params["flyer_velocity"], 0.0)
     p = Particles.create(x[:, None], v[:, None], mat.rho0 * dx, mat.rho0, 0.0, params["hdx"] * dx)
-    sim = Simulation(p, [mat], Physics(dim=1, strength=True, fracture=True, seed=params["seed"], evolve_h=False,
+    sim = Simulation(p, [mat], Physics(dim=1, strength=True, fracture=True, seed=params["seed"], evolve_h=bool(params["evolve_h"]),
                                        **gas_core_physics(params)))
     K, mu = mat.bulk_modulus, mat.shear_modulus
     c_l = math.sqrt((K + 4.0 * mu / 3.0) / mat.rho0)

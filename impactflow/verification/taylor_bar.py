@@ -107,7 +107,7 @@ from ..materials import get, murnaghan
 from .common import finish, gas_core_physics
 from .registry import VerificationError, register
 
-DEFAULTS = dict(resolution=10, material="aluminium", velocity=220.0, width=0.01, aspect=5.0, yield_stress=0.0,
+DEFAULTS = dict(evolve_h=True, resolution=10, material="aluminium", velocity=220.0, width=0.01, aspect=5.0, yield_stress=0.0,
                 melt_softening=False, wall="particles", wall_layers=4, wall_half_width=2.0, hdx=1.5,
                 kernel="cubic", gradient_correction=True, artificial_stress=0.0, courant=0.3, av_alpha=1.0,
                 av_beta=2.0, ke_stop=0.01, settle=0.15, t_max=2.0, undeformed_strain=0.01, av_switch=False, av_switch_solids=False,
@@ -242,7 +242,7 @@ def run(params):
     p.driven = driven
     phys = Physics(dim=2, kernel=params["kernel"], courant=params["courant"], av_alpha=params["av_alpha"],
                    av_beta=params["av_beta"], strength=True, gradient_correction=params["gradient_correction"],
-                   artificial_stress=params["artificial_stress"], particle_spacing=dx, evolve_h=False,
+                   artificial_stress=params["artificial_stress"], particle_spacing=dx, evolve_h=bool(params["evolve_h"]),
                    **gas_core_physics(params))
     sim = Simulation(p, materials, phys, v_drive=None if driven is None else np.zeros_like(x))
 
@@ -319,7 +319,7 @@ def _run_rz(params):
     p.driven = driven
     phys = Physics(dim=2, geometry="rz", kernel=params["kernel"], courant=params["courant"],
                    av_alpha=params["av_alpha"], av_beta=params["av_beta"], strength=True,
-                   gradient_correction=params["gradient_correction"], particle_spacing=dx, evolve_h=False,
+                   gradient_correction=params["gradient_correction"], particle_spacing=dx, evolve_h=bool(params["evolve_h"]),
                    **gas_core_physics(params))
     sim = Simulation(p, materials, phys, v_drive=None if driven is None else np.zeros_like(x))
 
