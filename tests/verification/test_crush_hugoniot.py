@@ -3,8 +3,12 @@ state lies on the crush curve at its (hot) pressure, alpha_2 = crush(P_2), for a
 piston speeds 300-800 m/s.  The engine's default law maps the curve to alpha(rho) at e = 0; the
 projection onto the curve at the actual energy is what makes a shocked plateau compact.
 
-First order in the resolution (alpha_0 = 2.2, 300 m/s: rho error 5.1 %, 2.8 %, 1.3 % at 400, 800,
-1600 particles), so the bounds are checked at 1600."""
+The bounds are the issue's 3 % on rho, P and alpha, checked at 1600 particles.  With evolving h (the
+problem's default since 2026-12-18) the 12-case ladder gives rho and alpha within 0.41 % and P within
+1.95 % (alpha_0 = 3, 800 m/s; 2.2 / 800: 1.73 %).  With fixed h (`evolve_h=0`, the old default) the
+fully compacted hot plateaus came out 3-5 % low in P at the right density, which did not fall with
+resolution.  That fits h's size: fixed, h keeps its uncompressed 1.3 spacings, which is 3.9 spacings
+of material compacted 3-fold, at every resolution; evolving, it follows the density."""
 import pytest
 
 from impactflow.verification import run_problem
@@ -27,11 +31,9 @@ def test_the_reported_porous_plateau_above_P_s_now_compacts():
 
 
 def _check(e):
+    # the issue's bound; measured at most rho 0.41 %, alpha 0.41 %, P 1.95 % (module docstring)
     assert e["rho_plateau_error"] < 0.03 and e["alpha_plateau_error"] < 0.03, e
-    # the fully compacted hot plateaus (alpha_0 >= 2.2) come out 3-5 % low in P at the right density
-    # (a thermal-pressure, i.e. energy, deficit that does not fall with resolution: 7.5 %, 3.1 %,
-    # 4.7 % at 400, 1600, 3200 particles for alpha_0 = 3, 800 m/s); not yet explained
-    assert e["P_plateau_error"] < 0.05, e
+    assert e["P_plateau_error"] < 0.03, e
 
 
 @pytest.mark.parametrize("alpha0, u", [(2.2, 300.0), (3.0, 800.0)])
