@@ -43,8 +43,10 @@ def test_compaction_converges_default_alpha0():
 @pytest.mark.parametrize("alpha0", [1.1, 1.5, 2.0])
 def test_compaction_other_alpha0(alpha0):
     # the reference is the crush curve in the shocked state (issue 15), no longer the engine's own
-    # alpha(rho) closure; first order in resolution, so 1600 particles for the 3 % bounds
-    r = run_problem("compaction", {"alpha0": alpha0}, resolution=1600)
+    # alpha(rho) closure.  With evolving h (the default since 2026-12-18) 800 particles meet the 3 %
+    # bounds with room: rho 0.01 / 0.01 / 0.16 %, P 0.24 / 0.85 / 0.85 %, shock 1.6 / 0.36 / 1.5 %
+    # for alpha_0 = 1.1 / 1.5 / 2.0 (fixed h needed 1600)
+    r = run_problem("compaction", {"alpha0": alpha0}, resolution=800)
     print(r.summary)
     _check_bounds(r)
     assert r.dataset.attrs["alpha0"] == alpha0
