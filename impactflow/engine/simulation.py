@@ -577,7 +577,7 @@ class Simulation:
         """The viscosity switch's d alpha/dt (engine.viscosity), its floor per particle first."""
         ph = self.ph
         if self._floor_varies:
-            switch_floor(p.mat, self.mt.mu, self.mt.e_melt, self.mt.damage_relieves_stress, p.e, p.D13,
+            switch_floor(p.mat, self.mt.mu, self.mt.e_melt, self.mt.strength_kind, p.e, p.D13,
                          float(ph.av_alpha_min), float(ph.av_alpha), self.alpha_floor)
         switch_rates(p.h, self.cs, p.rho, self.rates["rho"], p.visc_alpha, self.alpha_floor, ph.av_alpha,
                      ph.av_decay, self.rates["visc_alpha"])

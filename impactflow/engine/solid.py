@@ -56,6 +56,13 @@ COLLINS_TO_VON_MISES = math.sqrt(3.0)
 
 
 @njit(cache=True, inline="always")
+def damage_removed_stress(kind, D13, i):
+    """True when particle i is fully damaged (D13 (N,) D^(1/3), or None) in a model whose damage
+    relieves S (von Mises): it carries no deviator.  Fully damaged Collins rock keeps Y_d."""
+    return D13 is not None and D13[i] >= 1.0 and kind != STRENGTH_COLLINS
+
+
+@njit(cache=True, inline="always")
 def material_yield(kind, Y0, row, e_melt, e, P, D):
     """The melt-softened yield stress [Pa] on sqrt(3 J2) of one particle: von Mises Y0 (1 - e/e_melt),
     or sqrt(3) x the Collins et al. (2004) surface Y(P, D) (1 - e/e_melt), which bounds sqrt(J2)
@@ -182,7 +189,7 @@ def solid_rates(mat, mu, K, Y0, e_melt, strength_kind, yield_rows, e, rho, h, P,
             ds_norm = strength.plastic_stress_rate_norm(S[i], dS[i])
         else:
             ds_norm = math.sqrt(ds_abs)
-        carries_stress = not (D13 is not None and D13[i] >= 1.0 and strength_kind[k] != STRENGTH_COLLINS)
+        carries_stress = not damage_removed_stress(strength_kind[k], D13, i)
         if ds_norm > 0.0 and carries_stress:
             floor = STRESS_FLOOR_FRACTION * Y0[k] if Y0[k] > 0.0 else STRESS_FLOOR_FRACTION * mu[k]
             limit_dt(dt_min, dt_crit, i, courant * (math.sqrt(s_abs) + floor) / ds_norm, CRIT_STRESS)

@@ -27,6 +27,8 @@ import math
 
 from numba import njit, prange
 
+from .solid import damage_removed_stress
+
 #: Balsara's noise floor, in units of c/h
 BALSARA_EPS = 1e-4
 
@@ -42,16 +44,14 @@ def switch_rates(h, cs, rho, drho, visc_alpha, alpha_floor, alpha_max, decay, ou
 
 
 @njit(cache=True, parallel=True)
-def switch_floor(mat, mu, e_melt, damage_relieves_stress, e, D13, alpha_min, alpha_max, out):
+def switch_floor(mat, mu, e_melt, strength_kind, e, D13, alpha_min, alpha_max, out):
     """The switch's floor per particle into out: alpha_max where the particle carries shear
     stress (its material has a shear modulus mu > 0 (Pa), it is below its melt energy e_melt
-    (J/kg), and it is not a fully damaged material whose damage relieves S (von Mises, D = 1)),
-    alpha_min elsewhere.  D13 (N,) D^(1/3) or None."""
+    (J/kg), and damage has not removed its deviator: `solid.damage_removed_stress`, the rule the
+    stress time-step criterion uses), alpha_min elsewhere.  D13 (N,) D^(1/3) or None."""
     for i in prange(mat.shape[0]):
         k = mat[i]
-        carries = mu[k] > 0.0 and e[i] < e_melt[k]
-        if carries and D13 is not None and damage_relieves_stress[k] != 0 and D13[i] >= 1.0:
-            carries = False
+        carries = mu[k] > 0.0 and e[i] < e_melt[k] and not damage_removed_stress(strength_kind[k], D13, i)
         out[i] = alpha_max if carries else alpha_min
 
 

@@ -4,6 +4,7 @@ import pytest
 
 from impactflow.engine.stepping import clamp_array
 from impactflow.engine.viscosity import BALSARA_EPS, balsara_factors, switch_floor, switch_rates
+from impactflow.physics.strength import STRENGTH_COLLINS, STRENGTH_VON_MISES
 from impactflow.verification import run_problem
 
 
@@ -31,13 +32,13 @@ def test_switch_floor_holds_alpha_max_where_shear_stress_is_carried():
     mat = np.array([0, 0, 0, 1, 2])
     mu = np.array([3e10, 2e10, 0.0])
     e_melt = np.array([1e6, np.inf, np.inf])
-    relieves = np.array([1, 0, 1])
+    kind = np.array([STRENGTH_VON_MISES, STRENGTH_COLLINS, STRENGTH_VON_MISES])
     e = np.array([1e5, 2e6, 1e5, 1e5, 1e5])
     D13 = np.array([0.5, 0.0, 1.0, 1.0, 0.0])
     out = np.zeros(5)
-    switch_floor(mat, mu, e_melt, relieves, e, D13, 0.1, 1.0, out)
+    switch_floor(mat, mu, e_melt, kind, e, D13, 0.1, 1.0, out)
     assert list(out) == [1.0, 0.1, 0.1, 1.0, 0.1]
-    switch_floor(mat, mu, e_melt, relieves, e, None, 0.1, 1.0, out)  # no damage field
+    switch_floor(mat, mu, e_melt, kind, e, None, 0.1, 1.0, out)  # no damage field
     assert list(out) == [1.0, 0.1, 1.0, 1.0, 0.1]
     # the rate decays towards each particle's own floor: at alpha = 1 an intact solid stays put
     rate = np.zeros(5)
