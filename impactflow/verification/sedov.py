@@ -10,6 +10,12 @@ xi from the self-similar solution (`sedov_exact`, 1.1517 in 3-D for 5/3);
 the measured radius is the mean of the radial density profile's peak
 (which lags the shock by about h) and its steepest descent outside the
 peak (which leads it); both are written as attributes too.
+
+The density peak is also compared with the exact solution as this run's particles would
+show it (cartesian only): each initial particle moved to its exact Lagrangian radius
+(`sedov_exact.lagrangian_radius`), the summation density with rho h^d = m hdx^d
+(`sedov_exact.sampled_density`), the same bins.  That reference itself peaks inside R and
+below 4 rho0 (3.7 % inside, 1.73 rho0 at 24^3): a kernel estimate of a shell thinner than h.
 """
 import numpy as np
 
@@ -52,6 +58,7 @@ def run(params):
     w = np.array([kernel_w(KERNEL_NAMES[params["kernel"]], dim, ri, h) for ri in r])
     e = np.full(n, params["e0"])
     e += params["E"] * w / np.sum(m * w)
+    x0, r0 = x.copy(), np.sqrt((x ** 2).sum(axis=1))
     p = Particles.create(x, np.zeros((n, x.shape[1])), m, rho0, e, h)
     core = dict(params)
     # auto: on in cartesian geometry; in RZ grad-h has no form yet, and the switch moved the RZ radius
@@ -68,14 +75,8 @@ def run(params):
     _, mom1, energy1 = sim.totals()
     r = np.sqrt((sim.p.x ** 2).sum(axis=1))
     rho_ex, v_ex, P_ex, R_exact = sedov_exact.profile(r, sim.time, params["E"], rho0, dim, params["gamma"])
-    edges = np.linspace(0.0, 0.5 * L, params["bins"] + 1)
-    idx = np.digitize(r, edges) - 1
-    ok = (idx >= 0) & (idx < params["bins"])
-    mass_bin = np.bincount(idx[ok], weights=sim.p.m[ok], minlength=params["bins"])
-    rho_bin = np.bincount(idx[ok], weights=(sim.p.m * sim.p.rho)[ok], minlength=params["bins"])
-    prof = np.where(mass_bin > 0, rho_bin / np.maximum(mass_bin, 1e-300), 0.0)
+    centres, prof, R_peak = radial_density_peak(r, sim.p.m, sim.p.rho, 0.5 * L, params["bins"])
     k = int(np.argmax(prof))
-    centres = 0.5 * (edges[1:] + edges[:-1])
     # the shock is where the smeared front is steepest (the centre of a
     # kernel-smoothed jump; the density peak lags it by about h)
     slope = np.diff(prof) / np.diff(centres)  # at the bin edges between centres
@@ -87,12 +88,6 @@ def run(params):
         den = y0 - 2 * y1 + y2
         if den != 0:
             R_meas = mids[b] + 0.5 * (y0 - y2) / den * (mids[1] - mids[0])
-    R_peak = centres[k]
-    if 0 < k < params["bins"] - 1:
-        y0, y1, y2 = prof[k - 1], prof[k], prof[k + 1]
-        den = y0 - 2 * y1 + y2
-        if den != 0:
-            R_peak = centres[k] + 0.5 * (y0 - y2) / den * (centres[1] - centres[0])
     R_steep = R_meas
     # at these resolutions the peak lags the shock by about as much as the
     # steepest point leads it; the reported radius is their mean (both are
@@ -115,8 +110,44 @@ def run(params):
     )
     extra = dict(shock_radius=float(R_meas), shock_radius_exact=float(R_exact), density_peak_radius=float(R_peak), steepest_front_radius=float(R_steep),
                  xi=sedov_exact.xi(dim, params["gamma"]))
+    if not rz:
+        # the exact solution as this run's particles and density estimate would show it: each
+        # particle moved to its exact Lagrangian radius, the summation density with
+        # rho h^d = m hdx^d, the same bins.  A kernel-smoothed estimate of the thin shell peaks
+        # inside R and below 4 rho0 even with every particle in its exact place.
+        r_s = sedov_exact.lagrangian_radius(r0, sim.time, params["E"], rho0, dim, params["gamma"])
+        x_s = x0 * (r_s / np.maximum(r0, 1e-300))[:, None]
+        rho_s = sedov_exact.sampled_density(x_s, m, params["hdx"], params["kernel"], dim)
+        _, prof_s, R_peak_s = radial_density_peak(r_s, m, rho_s, 0.5 * L, params["bins"])
+        errors["density_peak_radius_error"] = abs(R_peak - R_exact) / R_exact
+        errors["peak_radius_error_vs_sampled"] = abs(R_peak - R_peak_s) / R_exact
+        errors["peak_density_error_vs_sampled"] = abs(prof.max() - prof_s.max()) / prof_s.max()
+        extra.update(sampled_exact_peak_radius=float(R_peak_s),
+                     sampled_exact_peak_density_ratio=float(prof_s.max() / (rho0 * (params["gamma"] + 1) / (params["gamma"] - 1))))
     errors["energy_error"] = abs(energy1 - energy0) / energy0
     if rz:
         errors["axis_asymmetry"] = abs(r_axis - r_equator) / R_exact
         extra.update(peak_radius_axis=r_axis, peak_radius_equator=r_equator)
     return finish("sedov", sim, params, errors, extra, f"R={R_meas:.4f} R_exact={R_exact:.4f} ")
+
+
+def radial_density_peak(r, m, rho, r_max, bins):
+    """Mass-weighted mean density in `bins` equal shells on [0, r_max] (kg/m^3), the shells'
+    centres (m), and the profile's peak radius (m) from a parabola through the highest shell
+    and its neighbours."""
+    edges = np.linspace(0.0, r_max, bins + 1)
+    idx = np.digitize(r, edges) - 1
+    ok = (idx >= 0) & (idx < bins)
+    m = np.broadcast_to(m, r.shape)
+    mass_bin = np.bincount(idx[ok], weights=m[ok], minlength=bins)
+    rho_bin = np.bincount(idx[ok], weights=(m * rho)[ok], minlength=bins)
+    prof = np.where(mass_bin > 0, rho_bin / np.maximum(mass_bin, 1e-300), 0.0)
+    centres = 0.5 * (edges[1:] + edges[:-1])
+    k = int(np.argmax(prof))
+    R_peak = centres[k]
+    if 0 < k < bins - 1:
+        y0, y1, y2 = prof[k - 1], prof[k], prof[k + 1]
+        den = y0 - 2 * y1 + y2
+        if den != 0:
+            R_peak = centres[k] + 0.5 * (y0 - y2) / den * (centres[1] - centres[0])
+    return centres, prof, float(R_peak)

@@ -65,7 +65,7 @@ def profile(r, t, E, rho0, dim, gamma):
     Rdot = 2.0 / (dim + 2) * R / t
     lam = np.asarray(r, float) / R
     inside = lam < 1.0
-    rho = np.full(lam.shape, rho0)
+    rho = np.full(lam.shape, float(rho0))
     v = np.zeros(lam.shape)
     P = np.zeros(lam.shape)
     li = np.clip(lam[inside], lam_t[0], 1.0)
@@ -73,3 +73,61 @@ def profile(r, t, E, rho0, dim, gamma):
     v[inside] = Rdot * np.interp(li, lam_t, U)
     P[inside] = rho0 * Rdot ** 2 * np.interp(li, lam_t, Pi)
     return rho, v, P, R
+
+
+def lagrangian_radius(r0, t, E, rho0, dim, gamma):
+    """Radius at time t (m) of the fluid element that started at radius r0 (m).
+
+    Mass is conserved shell by shell: the element keeps its initial enclosed mass,
+    S_d/d r0^d rho0 = int_0^r rho(s) S_d s^(d-1) ds; outside the shock it has not moved.
+    """
+    lam_t, _, G, _, xi_ = _profile(dim, float(gamma))
+    R = xi_ * (E * t * t / rho0) ** (1.0 / (dim + 2))
+    lam = np.concatenate([[0.0], lam_t])
+    Gl = np.concatenate([[G[0]], G])
+    # enclosed mass in units of rho0 R^d / d: d int_0^lam G l^(d-1) dl (equal to 1 at the shock)
+    f = Gl * lam ** (dim - 1)
+    m_enc = dim * np.concatenate([[0.0], np.cumsum(0.5 * (f[1:] + f[:-1]) * np.diff(lam))])
+    m_enc /= m_enc[-1]  # the quadrature's 1e-5 defect, spread over the profile
+    r0 = np.asarray(r0, float)
+    lam0 = r0 / R
+    out = r0.copy()
+    inside = lam0 < 1.0
+    out[inside] = R * np.interp(lam0[inside] ** dim, m_enc, lam)
+    return out
+
+
+def sampled_density(x, m, eta, kernel, dim):
+    """SPH summation density (kg/m^d) of particles at x (n, dim) with masses m (kg), h solved
+    from rho h^d = m eta^d per particle (the gather sum, self included): the density estimate a
+    run would report if its particles stood exactly at x.  Independent of the engine's loops
+    (scipy's k-d tree; the kernel tabulated from engine.kernels)."""
+    from scipy.spatial import cKDTree
+
+    from ..engine.kernels import KERNEL_NAMES, SUPPORT, kernel_w
+    code = KERNEL_NAMES[kernel]
+    q = np.linspace(0.0, SUPPORT, 40001)  # linear interpolation good to 1e-7
+    w_unit = np.array([kernel_w(code, dim, qi, 1.0) for qi in q])  # W(q, h = 1)
+    n = x.shape[0]
+    m = np.broadcast_to(np.asarray(m, float), (n,)).copy()
+    tree = cKDTree(x)
+    nearest, _ = tree.query(x, k=2)
+    h = eta * nearest[:, 1]  # a lattice spacing's worth to start from
+    reach = np.zeros(n)
+    for _ in range(200):
+        if np.any(h > reach):  # (re)build each particle's neighbour list with room to grow
+            reach = 2.0 * h
+            lists = tree.query_ball_point(x, SUPPORT * reach)
+            counts = np.array([len(nb) for nb in lists])
+            i = np.repeat(np.arange(n), counts)
+            j = np.concatenate([np.asarray(nb, dtype=np.int64) for nb in lists])
+            d = np.sqrt(((x[i] - x[j]) ** 2).sum(axis=1))
+        w = np.interp(d / h[i], q, w_unit, right=0.0) / h[i] ** dim
+        rho = np.bincount(i, weights=m[j] * w, minlength=n)
+        h_new = eta * (m / rho) ** (1.0 / dim)
+        if np.max(np.abs(h_new - h) / h) < 1e-6:
+            return rho
+        # the plain fixed point h <- eta (m/rho)^(1/d) converges where rho barely depends on h;
+        # damped, it also settles in the shell, where rho falls steeply with h
+        h = 0.7 * h_new + 0.3 * h
+    raise RuntimeError("sampled_density: h did not converge in 200 iterations")

@@ -67,11 +67,63 @@ def test_sedov_xi_matches_literature():
     assert abs(sedov_exact.xi(3, 1.4) - 1.033) < 1e-3
 
 
+def test_sedov_profile_with_an_integer_ambient_density():
+    """rho0 = 1 (an int) gave an integer density array, the shell's 3.8 truncated to 3."""
+    r = np.array([0.2, 0.34, 0.5])
+    a = sedov_exact.profile(r, 0.05, 1.0, 1, 3, 5.0 / 3.0)[0]
+    b = sedov_exact.profile(r, 0.05, 1.0, 1.0, 3, 5.0 / 3.0)[0]
+    assert a.dtype == np.float64 and np.array_equal(a, b) and 2.0 < a[1] < 4.0
+
+
+def test_sedov_lagrangian_radius_keeps_each_shells_mass():
+    """The exact map r0 -> r(t): the exact density integrated out to r holds the element's
+    initial mass 4/3 pi r0^3 rho0 (an independent trapezoid over the profile); outside the
+    shock nothing has moved; the map is monotonic and sends R to R."""
+    t, E, rho0, g = 0.05, 1.0, 1.0, 5.0 / 3.0
+    R = sedov_exact.shock_radius(E, rho0, t, 3, g)
+    r0 = np.array([0.3, 0.5, 0.7, 0.8, 0.9, 0.95, 0.99, 1.0, 1.2]) * R
+    r = sedov_exact.lagrangian_radius(r0, t, E, rho0, 3, g)
+    assert np.all(np.diff(r) > 0) and r[-1] == r0[-1] and abs(r[-2] - R) < 1e-12
+    for a, b in zip(r0[:-2], r[:-2]):
+        s = np.linspace(0.0, b, 200001)
+        rho, _, _, _ = sedov_exact.profile(s, t, E, rho0, 3, g)
+        mass = 4 * np.pi * np.trapezoid(rho * s * s, s)
+        assert abs(mass / (4 / 3 * np.pi * a ** 3 * rho0) - 1) < 2e-4, (a / R, b / R)
+    assert 0.94 * R < r[3] < 0.945 * R  # half the swept mass (0.8^3 = 0.51) sits in the outer 6 %
+
+
+def test_sampled_density_of_a_lattice_and_of_its_scaled_copy():
+    """Summation density with rho h^3 = m eta^3 on a cubic lattice equals rho0 times the lattice
+    sum of the M4 kernel at h = eta dx (summed here directly over the lattice offsets); a lattice
+    shrunk by s in every direction has rho0/s^3 (the estimate is scale-free)."""
+    from impactflow.verification.common import cubic_lattice
+    x, dx = cubic_lattice(0.0, 1.0, 16, 3)
+    eta = 1.3
+    k = np.arange(-3, 4)
+    off = np.sqrt((np.stack(np.meshgrid(k, k, k, indexing="ij")) ** 2).sum(axis=0)).ravel() / eta
+    f = np.where(off < 1, 1 - 1.5 * off ** 2 + 0.75 * off ** 3, np.where(off < 2, 0.25 * (2 - off) ** 3, 0.0))
+    lattice_sum = f.sum() / np.pi / eta ** 3  # sum_j W(r_j, eta dx) dx^3
+    rho = sedov_exact.sampled_density(x, dx ** 3, eta, "cubic", 3)
+    inner = np.all(np.abs(x - 0.5) < 0.2, axis=1)  # out of reach of the free faces
+    assert np.allclose(rho[inner], lattice_sum, rtol=1e-5) and abs(lattice_sum - 0.997262) < 1e-6
+    rho_s = sedov_exact.sampled_density(0.5 * x, dx ** 3, eta, "cubic", 3)
+    assert np.allclose(rho_s[inner], 8 * lattice_sum, rtol=1e-5)
+
+
 def test_sedov_shock_radius_within_5_percent():
     r = run_problem("sedov", resolution=20)
     print(r.summary)
     assert r.errors["shock_radius_error"] < 0.05  # reference: 0.019 (grad-h + switch, the default since 2026-12-17; 0.014 before)
     ds = r.dataset
+    # the density peak against the exact solution as these particles would show it (every particle
+    # at its exact radius, the same summation density and bins): that reference itself peaks
+    # 3.8 % inside R at 0.39 of 4 rho0, the kernel's smoothing of a shell thinner than h.
+    # Reference 2026-12-18: peak density 2.1 % and peak radius 3.4 % of R from it (1.4e-3 and
+    # 1.8 % at 24)
+    R, R_s = ds.attrs["shock_radius_exact"], ds.attrs["sampled_exact_peak_radius"]
+    assert -0.05 < R_s / R - 1 < -0.02 and 0.3 < ds.attrs["sampled_exact_peak_density_ratio"] < 0.45
+    assert r.errors["peak_density_error_vs_sampled"] < 0.05
+    assert r.errors["peak_radius_error_vs_sampled"] < 0.05
     assert ds.attrs["xi"] > 1.15 and ds.attrs["E"] == 1.0
 
 
