@@ -75,7 +75,7 @@ def _tension_bar(scale):
     x = (dx * (np.arange(n) + 0.5))[:, None]
     v = np.where(x[:, 0] < 0.5, -50.0, 50.0)[:, None]
     p = Particles.create(x, v, basalt.rho0 * dx, basalt.rho0, 0.0, 1.3 * dx)
-    return p, [basalt], Physics(dim=1, strength=True, fracture=True, evolve_h=False), 2e-4
+    return p, [basalt], Physics(dim=1, strength=True, fracture=True), 2e-4
 
 
 def _stray_particle(scale):
