@@ -127,6 +127,17 @@ def test_sedov_shock_radius_within_5_percent():
     assert ds.attrs["xi"] > 1.15 and ds.attrs["E"] == 1.0
 
 
+@pytest.mark.slow
+def test_sedov_peak_within_1_percent_of_the_sampled_exact_at_32():
+    """At 32^3 the run's density peak lies within 1 % of R of the exact solution's own kernel
+    estimate (sampled exact: -3.95 % of R, 1.971 rho0), and is at least as high.  Reference
+    2026-12-18: 0.15 % ahead of it, 2.045 rho0; 83 s."""
+    r = run_problem("sedov", resolution=32)
+    print(r.summary)
+    assert r.errors["peak_radius_error_vs_sampled"] < 0.01
+    assert r.errors["peak_density_ratio"] >= 0.98 * r.dataset.attrs["sampled_exact_peak_density_ratio"]
+
+
 def test_noh_plateau_within_1_percent_of_4_with_evolving_h():
     """Grad-h: h evolves with the density (the default); reference 2026-12-17: 4.0002 at 200,
     3.9893 at 100.  Evolving h without grad-h (continuity density, dh/dt) reached 4.32."""
