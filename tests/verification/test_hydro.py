@@ -127,6 +127,55 @@ def test_sedov_shock_radius_within_5_percent():
     assert ds.attrs["xi"] > 1.15 and ds.attrs["E"] == 1.0
 
 
+def _kernel_smoothed_exact_sedov_peak(N, eta, t=0.05):
+    """The exact 3-D Sedov density convolved with the M4 kernel, h = eta (m/rho_hat)^(1/3) solved at
+    each radius (m = dx^3, dx = 1/N): no particles, no bins.  (peak radius / R - 1, peak / rho0)."""
+    R = sedov_exact.shock_radius(1.0, 1.0, t, 3, 5.0 / 3.0)
+    q = np.linspace(0.0, 2.0, 20001)
+    w = np.where(q < 1, 1 - 1.5 * q ** 2 + 0.75 * q ** 3, np.where(q < 2, 0.25 * (2 - q) ** 3, 0.0)) / np.pi
+    wq = w * q
+    F = np.concatenate([[0.0], np.cumsum(0.5 * (wq[1:] + wq[:-1]) * np.diff(q))])  # int_0^q w(s) s ds
+    s = np.linspace(1e-6, 0.6, 60001)
+    rho = sedov_exact.profile(s, t, 1.0, 1.0, 3, 5.0 / 3.0)[0]
+    dx = 1.0 / N
+
+    def smoothed(r, h):  # int rho(s) W(|r - s|, h) d^3s over spherical shells
+        shell = (np.interp((r + s) / h, q, F, right=F[-1]) - np.interp(np.abs(r - s) / h, q, F, right=F[-1])) / (h * r * s)
+        return np.trapezoid(rho * 2 * np.pi * s * s * shell, s)
+
+    radii = np.linspace(0.9 * R, 1.0 * R, 51)
+    out = []
+    for r in radii:
+        h = eta * dx
+        for _ in range(40):
+            h = 0.3 * h + 0.7 * eta * dx * smoothed(r, h) ** (-1.0 / 3.0)
+        out.append(smoothed(r, h))
+    k = int(np.argmax(out))
+    return radii[k] / R - 1.0, out[k]
+
+
+def test_the_exact_sedov_shell_seen_through_the_kernel_peaks_inside_R():
+    """Two independent estimates of the exact solution as an SPH density would show it at 24^3
+    (hdx 1.3): the particles moved to their exact radii and binned as the problem bins (sampled
+    exact), and the continuous kernel convolution of the exact profile.  Both peak more than 3 %
+    inside R at about 1.74 rho0, so a peak within 1 % of R is beyond any kernel estimate at this
+    particle count.  Reference 2026-12-18: sampled -3.70 %, 1.732; convolution -4.0 %, 1.747."""
+    from impactflow.verification.common import cubic_lattice
+    from impactflow.verification.sedov import radial_density_peak
+    N, t = 24, 0.05
+    R = sedov_exact.shock_radius(1.0, 1.0, t, 3, 5.0 / 3.0)
+    x0, dx = cubic_lattice(-0.5, 0.5, N, 3)
+    r0 = np.sqrt((x0 ** 2).sum(axis=1))
+    r = sedov_exact.lagrangian_radius(r0, t, 1.0, 1.0, 3, 5.0 / 3.0)
+    rho = sedov_exact.sampled_density(x0 * (r / r0)[:, None], dx ** 3, 1.3, "cubic", 3)
+    _, prof, R_peak = radial_density_peak(r, dx ** 3, rho, 0.5, 40)
+    lag_c, peak_c = _kernel_smoothed_exact_sedov_peak(N, 1.3)
+    print(f"sampled exact: {R_peak / R - 1:+.4f}, {prof.max():.3f}; convolution: {lag_c:+.4f}, {peak_c:.3f}")
+    assert R_peak / R - 1 < -0.03 and lag_c < -0.03
+    assert abs(R_peak / R - 1 - lag_c) < 0.01 and abs(prof.max() / peak_c - 1) < 0.02
+    assert 1.6 < prof.max() < 1.85
+
+
 @pytest.mark.slow
 def test_sedov_peak_within_1_percent_of_the_sampled_exact_at_32():
     """At 32^3 the run's density peak lies within 1 % of R of the exact solution's own kernel
