@@ -12,11 +12,15 @@ the measured radius is the mean of the radial density profile's peak
 peak (which leads it); both are written as attributes too.
 
 The density peak is also compared with the exact solution as this run's particles would
-show it (cartesian only): each initial particle moved to its exact Lagrangian radius
+show it (cartesian, summation density; `sampled=0` skips it): each initial particle moved to its exact Lagrangian radius
 (`sedov_exact.lagrangian_radius`), the summation density with rho h^d = m hdx^d
 (`sedov_exact.sampled_density`), the same bins.  That reference itself peaks inside R and
 below 4 rho0 (3.7 % inside, 1.73 rho0 at 24^3): a kernel estimate of a shell thinner than h.
+It is what a run that reproduced the exact solution would show, not a bound on what a scheme
+can show (from 32^3 up the run's peak lies ahead of it and higher).
 """
+import logging
+
 import numpy as np
 
 from ..engine.kernels import KERNEL_NAMES, kernel_w
@@ -27,9 +31,12 @@ from . import sedov_exact
 from .common import cubic_lattice, finish, gas_core_physics, l1_norm, ring_lattice
 from .registry import register
 
+log = logging.getLogger(__name__)
+
 DEFAULTS = dict(resolution=24, dim=3, gamma=5.0 / 3.0, E=1.0, rho0=1.0, e0=1e-8, t_end=0.05, box=1.0,
                 hdx=1.3, density="summation", courant=0.3, av_alpha=1.0, av_beta=2.0, kernel="cubic", bins=40,
-                geometry="cartesian", conductivity=0.0, grad_h=None, av_switch=None, av_alpha_min=0.1, balsara=False)
+                geometry="cartesian", conductivity=0.0, grad_h=None, av_switch=None, av_alpha_min=0.1, balsara=False,
+                sampled=True)
 
 
 @register("sedov", "Sedov-Taylor point blast (3-D, 2-D with dim=2, or 3-D in RZ with geometry=rz), gamma 5/3, "
@@ -110,20 +117,26 @@ def run(params):
     )
     extra = dict(shock_radius=float(R_meas), shock_radius_exact=float(R_exact), density_peak_radius=float(R_peak), steepest_front_radius=float(R_steep),
                  xi=sedov_exact.xi(dim, params["gamma"]))
-    if not rz:
-        # the exact solution as this run's particles and density estimate would show it: each
-        # particle moved to its exact Lagrangian radius, the summation density with
-        # rho h^d = m hdx^d, the same bins.  A kernel-smoothed estimate of the thin shell peaks
-        # inside R and below 4 rho0 even with every particle in its exact place.
-        r_s = sedov_exact.lagrangian_radius(r0, sim.time, params["E"], rho0, dim, params["gamma"])
-        x_s = x0 * (r_s / np.maximum(r0, 1e-300))[:, None]
-        rho_s = sedov_exact.sampled_density(x_s, m, params["hdx"], params["kernel"], dim)
-        _, prof_s, R_peak_s = radial_density_peak(r_s, m, rho_s, 0.5 * L, params["bins"])
-        errors["density_peak_radius_error"] = abs(R_peak - R_exact) / R_exact
-        errors["peak_radius_error_vs_sampled"] = abs(R_peak - R_peak_s) / R_exact
-        errors["peak_density_error_vs_sampled"] = abs(prof.max() - prof_s.max()) / prof_s.max()
-        extra.update(sampled_exact_peak_radius=float(R_peak_s),
-                     sampled_exact_peak_density_ratio=float(prof_s.max() / (rho0 * (params["gamma"] + 1) / (params["gamma"] - 1))))
+    errors["density_peak_radius_error"] = abs(R_peak - R_exact) / R_exact
+    if params["sampled"] and not rz and params["density"] == "summation":
+        # the exact solution as a run that reproduced it would show it: each particle moved to its
+        # exact Lagrangian radius, the summation density with rho h^d = m hdx^d, the same bins.
+        # Not a bound on what a scheme can show; a kernel-smoothed estimate of the thin shell peaks
+        # inside R and below 4 rho0 even with every particle in its exact place.  (With grad_h=0
+        # the run's h follows dh/dt rather than rho h^d = m hdx^d: the reference is approximate.)
+        try:
+            r_s = sedov_exact.lagrangian_radius(r0, sim.time, params["E"], rho0, dim, params["gamma"])
+            x_s = x0 * (r_s / np.maximum(r0, 1e-300))[:, None]
+            rho_s = sedov_exact.sampled_density(x_s, m, params["hdx"], params["kernel"], dim)
+        except (ValueError, RuntimeError, MemoryError) as exc:  # the run's own results still count
+            log.warning("sedov: no sampled-exact reference (%s)", exc)
+        else:
+            _, prof_s, R_peak_s = radial_density_peak(r_s, m, rho_s, 0.5 * L, params["bins"])
+            errors["peak_radius_error_vs_sampled"] = abs(R_peak - R_peak_s) / R_exact
+            errors["peak_density_error_vs_sampled"] = abs(prof.max() - prof_s.max()) / prof_s.max()
+            extra.update(sampled_exact_peak_radius=float(R_peak_s),
+                         peak_radius_offset_vs_sampled=float((R_peak - R_peak_s) / R_exact),
+                         sampled_exact_peak_density_ratio=float(prof_s.max() / (rho0 * (params["gamma"] + 1) / (params["gamma"] - 1))))
     errors["energy_error"] = abs(energy1 - energy0) / energy0
     if rz:
         errors["axis_asymmetry"] = abs(r_axis - r_equator) / R_exact

@@ -88,7 +88,8 @@ def lagrangian_radius(r0, t, E, rho0, dim, gamma):
     # enclosed mass in units of rho0 R^d / d: d int_0^lam G l^(d-1) dl (equal to 1 at the shock)
     f = Gl * lam ** (dim - 1)
     m_enc = dim * np.concatenate([[0.0], np.cumsum(0.5 * (f[1:] + f[:-1]) * np.diff(lam))])
-    m_enc /= m_enc[-1]  # the quadrature's 1e-5 defect, spread over the profile
+    m_enc = np.maximum.accumulate(m_enc)  # LSODA's G dips to -3e-15 near the centre
+    m_enc /= m_enc[-1]  # the quadrature's 6e-5 defect (3-D), spread over the profile
     r0 = np.asarray(r0, float)
     lam0 = r0 / R
     out = r0.copy()
@@ -97,11 +98,13 @@ def lagrangian_radius(r0, t, E, rho0, dim, gamma):
     return out
 
 
-def sampled_density(x, m, eta, kernel, dim):
+def sampled_density(x, m, eta, kernel, dim, block=2048):
     """SPH summation density (kg/m^d) of particles at x (n, dim) with masses m (kg), h solved
     from rho h^d = m eta^d per particle (the gather sum, self included): the density estimate a
     run would report if its particles stood exactly at x.  Independent of the engine's loops
-    (scipy's k-d tree; the kernel tabulated from engine.kernels)."""
+    (scipy's k-d tree; the kernel tabulated from engine.kernels).  In the gather form each
+    particle's h depends only on the positions, so particles are solved `block` at a time and
+    memory stays bounded by one block's neighbour lists."""
     from scipy.spatial import cKDTree
 
     from ..engine.kernels import KERNEL_NAMES, SUPPORT, kernel_w
@@ -112,22 +115,30 @@ def sampled_density(x, m, eta, kernel, dim):
     m = np.broadcast_to(np.asarray(m, float), (n,)).copy()
     tree = cKDTree(x)
     nearest, _ = tree.query(x, k=2)
-    h = eta * nearest[:, 1]  # a lattice spacing's worth to start from
-    reach = np.zeros(n)
-    for _ in range(200):
-        if np.any(h > reach):  # (re)build each particle's neighbour list with room to grow
-            reach = 2.0 * h
-            lists = tree.query_ball_point(x, SUPPORT * reach)
-            counts = np.array([len(nb) for nb in lists])
-            i = np.repeat(np.arange(n), counts)
-            j = np.concatenate([np.asarray(nb, dtype=np.int64) for nb in lists])
-            d = np.sqrt(((x[i] - x[j]) ** 2).sum(axis=1))
-        w = np.interp(d / h[i], q, w_unit, right=0.0) / h[i] ** dim
-        rho = np.bincount(i, weights=m[j] * w, minlength=n)
-        h_new = eta * (m / rho) ** (1.0 / dim)
-        if np.max(np.abs(h_new - h) / h) < 1e-6:
-            return rho
-        # the plain fixed point h <- eta (m/rho)^(1/d) converges where rho barely depends on h;
-        # damped, it also settles in the shell, where rho falls steeply with h
-        h = 0.7 * h_new + 0.3 * h
-    raise RuntimeError("sampled_density: h did not converge in 200 iterations")
+    if np.any(nearest[:, 1] <= 0.0):
+        raise ValueError("sampled_density: two particles at the same position")
+    rho = np.empty(n)
+    for lo in range(0, n, block):
+        idx = np.arange(lo, min(lo + block, n))
+        h = eta * nearest[idx, 1]  # a lattice spacing's worth to start from
+        reach = np.zeros(idx.size)
+        for _ in range(200):
+            if np.any(h > reach):  # (re)build the block's neighbour lists with room to grow
+                reach = 2.0 * h
+                lists = tree.query_ball_point(x[idx], SUPPORT * reach)
+                counts = np.array([len(nb) for nb in lists])
+                i = np.repeat(np.arange(idx.size), counts)
+                j = np.concatenate([np.asarray(nb, dtype=np.int64) for nb in lists])
+                d = np.sqrt(((x[idx[i]] - x[j]) ** 2).sum(axis=1))
+            w = np.interp(d / h[i], q, w_unit, right=0.0) / h[i] ** dim
+            rho_b = np.bincount(i, weights=m[j] * w, minlength=idx.size)
+            h_new = eta * (m[idx] / rho_b) ** (1.0 / dim)
+            if np.max(np.abs(h_new - h) / h) < 1e-6:
+                break
+            # the plain fixed point h <- eta (m/rho)^(1/d) converges where rho barely depends on h;
+            # damped, it also settles in the shell, where rho falls steeply with h
+            h = 0.7 * h_new + 0.3 * h
+        else:
+            raise RuntimeError("sampled_density: h did not converge in 200 iterations")
+        rho[idx] = rho_b
+    return rho

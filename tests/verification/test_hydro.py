@@ -92,6 +92,22 @@ def test_sedov_lagrangian_radius_keeps_each_shells_mass():
     assert 0.94 * R < r[3] < 0.945 * R  # half the swept mass (0.8^3 = 0.51) sits in the outer 6 %
 
 
+def test_sedov_lagrangian_radius_follows_the_exact_velocity_field():
+    """Independent of the density table: integrate dr/dt = v(r, t) of the similarity solution
+    from the moment the shock reaches r0 (R(t_s) = r0) to t; the element ends at lagrangian_radius."""
+    from scipy.integrate import solve_ivp
+    t, E, rho0, g = 0.05, 1.0, 1.0, 5.0 / 3.0
+    R = sedov_exact.shock_radius(E, rho0, t, 3, g)
+    xi = sedov_exact.xi(3, g)
+    for a in (0.3, 0.8, 0.95):
+        r0 = a * R
+        t_s = (r0 / xi) ** 2.5 * math.sqrt(rho0 / E)
+        sol = solve_ivp(lambda tt, y: sedov_exact.profile(np.array([y[0] * (1 - 1e-12)]), tt, E, rho0, 3, g)[1],
+                        (t_s, t), [r0], rtol=1e-10, atol=1e-12)
+        r_map = sedov_exact.lagrangian_radius(np.array([r0]), t, E, rho0, 3, g)[0]
+        assert abs(sol.y[0, -1] - r_map) < 2e-5 * R, (a, sol.y[0, -1] / R, r_map / R)
+
+
 def test_sampled_density_of_a_lattice_and_of_its_scaled_copy():
     """Summation density with rho h^3 = m eta^3 on a cubic lattice equals rho0 times the lattice
     sum of the M4 kernel at h = eta dx (summed here directly over the lattice offsets); a lattice
@@ -103,11 +119,42 @@ def test_sampled_density_of_a_lattice_and_of_its_scaled_copy():
     off = np.sqrt((np.stack(np.meshgrid(k, k, k, indexing="ij")) ** 2).sum(axis=0)).ravel() / eta
     f = np.where(off < 1, 1 - 1.5 * off ** 2 + 0.75 * off ** 3, np.where(off < 2, 0.25 * (2 - off) ** 3, 0.0))
     lattice_sum = f.sum() / np.pi / eta ** 3  # sum_j W(r_j, eta dx) dx^3
+    # rho h^3 = m eta^3 puts h at eta dx (rho0/rho)^(1/3), a hair above eta dx: solve it here too
+    e = eta
+    for _ in range(50):
+        qq = off * eta / e
+        rho_l = np.where(qq < 1, 1 - 1.5 * qq ** 2 + 0.75 * qq ** 3, np.where(qq < 2, 0.25 * (2 - qq) ** 3, 0.0)).sum() / np.pi / e ** 3
+        e = eta * rho_l ** (-1.0 / 3.0)
     rho = sedov_exact.sampled_density(x, dx ** 3, eta, "cubic", 3)
     inner = np.all(np.abs(x - 0.5) < 0.2, axis=1)  # out of reach of the free faces
-    assert np.allclose(rho[inner], lattice_sum, rtol=1e-5) and abs(lattice_sum - 0.997262) < 1e-6
+    assert abs(lattice_sum - 0.997262) < 1e-6
+    assert np.allclose(rho[inner], rho_l, rtol=1e-6)
     rho_s = sedov_exact.sampled_density(0.5 * x, dx ** 3, eta, "cubic", 3)
-    assert np.allclose(rho_s[inner], 8 * lattice_sum, rtol=1e-5)
+    assert np.allclose(rho_s[inner], 8 * rho_l, rtol=1e-6)
+
+
+def test_sampled_density_against_brute_force_on_the_sedov_shell():
+    """The exact-map Sedov particles on a 12^3 lattice (a steep shell, a hot centre where h grows
+    past the first neighbour lists): every particle's density against an all-pairs sum with h
+    solved by brentq."""
+    from scipy.optimize import brentq
+
+    from impactflow.verification.common import cubic_lattice
+    x0, dx = cubic_lattice(-0.5, 0.5, 12, 3)
+    r0 = np.sqrt((x0 ** 2).sum(axis=1))
+    x = x0 * (sedov_exact.lagrangian_radius(r0, 0.05, 1.0, 1.0, 3, 5.0 / 3.0) / r0)[:, None]
+    m, eta = dx ** 3, 1.3
+    rho = sedov_exact.sampled_density(x, m, eta, "cubic", 3, block=500)
+    D = np.sqrt(((x[:, None, :] - x[None, :, :]) ** 2).sum(axis=-1))
+
+    def w(q):
+        return np.where(q < 1, 1 - 1.5 * q ** 2 + 0.75 * q ** 3, np.where(q < 2, 0.25 * (2 - q) ** 3, 0.0)) / np.pi
+
+    worst = 0.0
+    for i in range(x.shape[0]):
+        h = brentq(lambda hh: m * w(D[i] / hh).sum() - m * eta ** 3, 1e-3, 5.0)  # rho h^3 = m eta^3
+        worst = max(worst, abs(m * w(D[i] / h).sum() / h ** 3 / rho[i] - 1))
+    assert worst < 1e-5 and rho.max() > 1.2
 
 
 def test_sedov_shock_radius_within_5_percent():
@@ -117,13 +164,14 @@ def test_sedov_shock_radius_within_5_percent():
     ds = r.dataset
     # the density peak against the exact solution as these particles would show it (every particle
     # at its exact radius, the same summation density and bins): that reference itself peaks
-    # 3.8 % inside R at 0.39 of 4 rho0, the kernel's smoothing of a shell thinner than h.
+    # 3.8 % inside R at 0.40 of 4 rho0, the kernel's smoothing of a shell thinner than h.
     # Reference 2026-12-18: peak density 2.1 % and peak radius 3.4 % of R from it (1.4e-3 and
     # 1.8 % at 24)
     R, R_s = ds.attrs["shock_radius_exact"], ds.attrs["sampled_exact_peak_radius"]
     assert -0.05 < R_s / R - 1 < -0.02 and 0.3 < ds.attrs["sampled_exact_peak_density_ratio"] < 0.45
     assert r.errors["peak_density_error_vs_sampled"] < 0.05
-    assert r.errors["peak_radius_error_vs_sampled"] < 0.05
+    assert r.errors["peak_radius_error_vs_sampled"] < 0.045
+    assert ds.attrs["peak_radius_offset_vs_sampled"] < 0  # behind it at 20 (ahead from 32 up)
     assert ds.attrs["xi"] > 1.15 and ds.attrs["E"] == 1.0
 
 
