@@ -86,7 +86,7 @@ from ..engine.particles import Particles
 from ..engine.simulation import Physics, Simulation
 from ..materials import murnaghan
 from ..scene.grading import graded_line
-from .common import finish
+from .common import finish, gas_core_physics
 from .registry import VerificationError, register
 
 _COMMON = dict(shape="bump", amplitude=1e-4, K=1.0, mu=0.3, rho0=1.0, hdx=1.3, courant=0.3, av_alpha=1.0,
@@ -134,7 +134,7 @@ def _simulation(params, x, spacing, sigma):
                          params["hdx"] * spacing)
     p.S = (-(4.0 / 3.0) * mu * strain).reshape(n, 1, 1).copy()
     phys = Physics(dim=1, kernel=params["kernel"], courant=params["courant"], av_alpha=params["av_alpha"],
-                   av_beta=params["av_beta"], strength=True, evolve_h=bool(params["evolve_h"]))
+                   av_beta=params["av_beta"], strength=True, **gas_core_physics(params))
     sim = Simulation(p, [mat], phys, damping=sigma)
     sim.refresh()  # P of the initial state, for the t = 0 sample
     return sim, c_l

@@ -35,8 +35,9 @@ def ring_lattice(dx, n_r, z0, n_z):
 #: 'continuity' or 'summation'; grad_h (engine.gradh, summation only); av_switch (engine.viscosity,
 #: Morris & Monaghan 1997, alpha in [av_alpha_min, av_alpha]); av_switch_solids (the switch acts in
 #: particles that carry shear stress too; default: limited there, engine.viscosity.switch_floor);
-#: balsara (shear limiter)
-GAS_CORE_KEYS = ("density", "grad_h", "av_switch", "av_alpha_min", "av_switch_solids", "balsara")
+#: balsara (shear limiter); evolve_h (h follows the density; the default of every problem)
+GAS_CORE_KEYS = ("density", "grad_h", "av_switch", "av_alpha_min", "av_switch_solids", "balsara", "evolve_h")
+_BOOLEAN_CORE_KEYS = ("grad_h", "av_switch", "av_switch_solids", "balsara", "evolve_h")
 
 
 def gas_core_physics(params):
@@ -45,7 +46,7 @@ def gas_core_physics(params):
     for key in GAS_CORE_KEYS:
         if key in params:
             value = params[key]
-            out[key] = bool(value) if key in ("grad_h", "av_switch", "av_switch_solids", "balsara") else value
+            out[key] = bool(value) if key in _BOOLEAN_CORE_KEYS else value
     if out.get("grad_h") and "hdx" in params:
         out["h_eta"] = float(params["hdx"])
     return out

@@ -79,7 +79,7 @@ def run(params):
     v = np.where(x < 0.0, u_p, 0.0)
     p = Particles.create(x[:, None], v[:, None], rho0 * dx, rho0, 0.0, params["hdx"] * dx)
     p.driven = x < 0.0
-    phys = Physics(dim=1, porosity=mat.has_porosity, evolve_h=bool(params["evolve_h"]), courant=params["courant"],
+    phys = Physics(dim=1, porosity=mat.has_porosity, courant=params["courant"],
                    av_alpha=params["av_alpha"], av_beta=params["av_beta"], **gas_core_physics(params))
     sim = Simulation(p, [mat], phys, v_drive=v[:, None].copy())
     sim.run(t_end)

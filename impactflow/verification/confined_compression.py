@@ -34,7 +34,7 @@ import numpy as np
 from ..engine.particles import Particles
 from ..engine.simulation import Physics, Simulation
 from ..materials import get
-from .common import finish
+from .common import finish, gas_core_physics
 from .registry import VerificationError, register
 
 DEFAULTS = dict(evolve_h=True, resolution=400, material="basalt", strength_model="collins", piston_velocity=100.0,
@@ -75,7 +75,7 @@ def run(params):
     c_l = math.sqrt((K + 4.0 * G / 3.0) / rho0)
     c_b = math.sqrt(K / rho0)
     t_end = 0.8 * L / c_l
-    phys = Physics(dim=1, strength=True, evolve_h=bool(params["evolve_h"]), courant=params["courant"])
+    phys = Physics(dim=1, strength=True, courant=params["courant"], **gas_core_physics(params))
     sim = Simulation(p, [mat], phys, v_drive=v[:, None].copy())
     sim.run(t_end)
 

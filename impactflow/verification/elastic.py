@@ -44,7 +44,7 @@ def run_wave(params):
     p = Particles.create(x[:, None], v[:, None], rho0 * dx, rho, 0.0, params["hdx"] * dx)
     p.S = (-(4.0 / 3.0) * mu * strain).reshape(n, 1, 1).copy()  # S_xx = 4/3 mu eps_xx, eps_xx = -delta
     phys = Physics(dim=1, kernel=params["kernel"], courant=params["courant"], av_alpha=params["av_alpha"],
-                   av_beta=params["av_beta"], box=(L,), strength=True, evolve_h=bool(params["evolve_h"]), **gas_core_physics(params))
+                   av_beta=params["av_beta"], box=(L,), strength=True, **gas_core_physics(params))
     sim = Simulation(p, [mat], phys)
     times, phases = [], []
 
@@ -86,7 +86,7 @@ def run_rotation(params):
                          params["hdx"] * dx)
     p.S = np.repeat(S0[None], n, axis=0)
     sim = Simulation(p, [mat], Physics(dim=2, kernel=params["kernel"], strength=True, gradient_correction=True,
-                                       evolve_h=bool(params["evolve_h"]), **gas_core_physics(params)))
+                                       **gas_core_physics(params)))
     period = 2.0 * math.pi / w
     nsteps = int(params["steps_per_turn"] * params["turns"])
     dt = params["turns"] * period / nsteps
@@ -159,7 +159,7 @@ def run_wave_rz(params):
     S[:, 1, 1] = -(4.0 / 3.0) * mu * delta
     p.S = S
     phys = Physics(dim=2, geometry="rz", kernel=params["kernel"], courant=params["courant"],
-                   av_alpha=params["av_alpha"], av_beta=params["av_beta"], strength=True, evolve_h=bool(params["evolve_h"]))
+                   av_alpha=params["av_alpha"], av_beta=params["av_beta"], strength=True, **gas_core_physics(params))
     sim = Simulation(p, [mat], phys)
     r_rows = dx * (np.arange(n_r) + 0.5)
     r_row = r_rows[np.argmin(np.abs(r_rows - 0.2 * R_c))]  # the lattice row nearest r = 0.2 radius

@@ -39,7 +39,7 @@ def run(params):
     rho0 = params["rho0"]
     v = -params["v0"] * np.sign(x)
     p = Particles.create(x[:, None], v[:, None], rho0 * dx, rho0, params["e0"], params["hdx"] * dx)
-    phys = Physics(dim=1, kernel=params["kernel"], courant=params["courant"], evolve_h=params["evolve_h"],
+    phys = Physics(dim=1, kernel=params["kernel"], courant=params["courant"],
                    av_alpha=params["av_alpha"], av_beta=params["av_beta"], conductivity=params["conductivity"],
                    **gas_core_physics(params))
     sim = Simulation(p, [ideal_gas(params["gamma"], rho0)], phys)

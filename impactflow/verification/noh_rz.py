@@ -19,7 +19,7 @@ import numpy as np
 from ..engine.particles import Particles
 from ..engine.simulation import Physics, Simulation
 from ..materials import ideal_gas
-from .common import finish, l1_norm, ring_lattice
+from .common import finish, gas_core_physics, l1_norm, ring_lattice
 from .registry import register
 
 #: evolving h at resolution 100 (R_shock = 20 spacings at t_end) is the set-up that meets issue 16's 5 %:
@@ -54,7 +54,8 @@ def run(params):
     m = rho0 * vol
     p = Particles.create(x, v, m, rho0, params["e0"], params["hdx"] * dx)
     phys = Physics(dim=2, geometry="rz", kernel=params["kernel"], courant=params["courant"],
-                   evolve_h=params["evolve_h"], av_alpha=params["av_alpha"], av_beta=params["av_beta"], conductivity=params["conductivity"])
+                   av_alpha=params["av_alpha"], av_beta=params["av_beta"], conductivity=params["conductivity"],
+                   **gas_core_physics(params))
     sim = Simulation(p, [ideal_gas(params["gamma"], rho0)], phys)
     _, _, energy0 = sim.totals()
     sim.run(params["t_end"])

@@ -109,7 +109,7 @@ def run_rings(params):
     mat = murnaghan(params["K"], 1.0, rho0, name="linear-elastic", shear_modulus=params["mu"],
                     yield_stress=1e30)
     phys = Physics(dim=2, kernel=params["kernel"], courant=params["courant"], av_alpha=params["av_alpha"],
-                   av_beta=params["av_beta"], strength=True, evolve_h=bool(params["evolve_h"]),
+                   av_beta=params["av_beta"], strength=True,
                    gradient_correction=params["gradient_correction"],
                    artificial_stress=params["artificial_stress"],
                    artificial_stress_n=params["artificial_stress_n"], particle_spacing=dp, **gas_core_physics(params))

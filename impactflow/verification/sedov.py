@@ -89,12 +89,7 @@ def run(params):
     slope = np.diff(prof) / np.diff(centres)  # at the bin edges between centres
     mids = 0.5 * (centres[1:] + centres[:-1])
     b = k + int(np.argmin(slope[k:]))
-    R_meas = mids[b]
-    if k < b < slope.size - 1:
-        y0, y1, y2 = slope[b - 1], slope[b], slope[b + 1]
-        den = y0 - 2 * y1 + y2
-        if den != 0:
-            R_meas = mids[b] + 0.5 * (y0 - y2) / den * (mids[1] - mids[0])
+    R_meas = parabola_vertex(mids, slope, b) if b > k else mids[b]
     R_steep = R_meas
     # at these resolutions the peak lags the shock by about as much as the
     # steepest point leads it; the reported radius is their mean (both are
@@ -156,11 +151,14 @@ def radial_density_peak(r, m, rho, r_max, bins):
     rho_bin = np.bincount(idx[ok], weights=(m * rho)[ok], minlength=bins)
     prof = np.where(mass_bin > 0, rho_bin / np.maximum(mass_bin, 1e-300), 0.0)
     centres = 0.5 * (edges[1:] + edges[:-1])
-    k = int(np.argmax(prof))
-    R_peak = centres[k]
-    if 0 < k < bins - 1:
-        y0, y1, y2 = prof[k - 1], prof[k], prof[k + 1]
-        den = y0 - 2 * y1 + y2
-        if den != 0:
-            R_peak = centres[k] + 0.5 * (y0 - y2) / den * (centres[1] - centres[0])
-    return centres, prof, float(R_peak)
+    return centres, prof, float(parabola_vertex(centres, prof, int(np.argmax(prof))))
+
+
+def parabola_vertex(x, y, j):
+    """Abscissa of the vertex of the parabola through (x, y) at j - 1, j, j + 1 on the uniform grid
+    x; x[j] at either end of the grid or where the three points are collinear."""
+    if not 0 < j < len(y) - 1:
+        return x[j]
+    y0, y1, y2 = y[j - 1], y[j], y[j + 1]
+    den = y0 - 2 * y1 + y2
+    return x[j] + 0.5 * (y0 - y2) / den * (x[1] - x[0]) if den != 0 else x[j]

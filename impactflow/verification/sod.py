@@ -72,7 +72,7 @@ def setup(params):
     v = blend(params["v_left"], params["v_right"], x)
     h = params["hdx"] * mass / rho
     p = Particles.create(x[:, None], v[:, None], mass, rho, 0.0, h)
-    phys = Physics(dim=1, kernel=params["kernel"], courant=params["courant"], evolve_h=params["evolve_h"],
+    phys = Physics(dim=1, kernel=params["kernel"], courant=params["courant"],
                    av_alpha=params["av_alpha"], av_beta=params["av_beta"], box=(length,), conductivity=params["conductivity"],
                    **gas_core_physics(params))
     sim = Simulation(p, [ideal_gas(g, rl)], phys)

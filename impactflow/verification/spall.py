@@ -31,7 +31,7 @@ def run(params):
     x = -a + dx * (np.arange(n) + 0.5)
     v = np.where(x < 0.0, params["flyer_velocity"], 0.0)
     p = Particles.create(x[:, None], v[:, None], mat.rho0 * dx, mat.rho0, 0.0, params["hdx"] * dx)
-    sim = Simulation(p, [mat], Physics(dim=1, strength=True, fracture=True, seed=params["seed"], evolve_h=bool(params["evolve_h"]),
+    sim = Simulation(p, [mat], Physics(dim=1, strength=True, fracture=True, seed=params["seed"],
                                        **gas_core_physics(params)))
     K, mu = mat.bulk_modulus, mat.shear_modulus
     c_l = math.sqrt((K + 4.0 * mu / 3.0) / mat.rho0)

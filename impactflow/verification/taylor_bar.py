@@ -242,7 +242,7 @@ def run(params):
     p.driven = driven
     phys = Physics(dim=2, kernel=params["kernel"], courant=params["courant"], av_alpha=params["av_alpha"],
                    av_beta=params["av_beta"], strength=True, gradient_correction=params["gradient_correction"],
-                   artificial_stress=params["artificial_stress"], particle_spacing=dx, evolve_h=bool(params["evolve_h"]),
+                   artificial_stress=params["artificial_stress"], particle_spacing=dx,
                    **gas_core_physics(params))
     sim = Simulation(p, materials, phys, v_drive=None if driven is None else np.zeros_like(x))
 
@@ -319,7 +319,7 @@ def _run_rz(params):
     p.driven = driven
     phys = Physics(dim=2, geometry="rz", kernel=params["kernel"], courant=params["courant"],
                    av_alpha=params["av_alpha"], av_beta=params["av_beta"], strength=True,
-                   gradient_correction=params["gradient_correction"], particle_spacing=dx, evolve_h=bool(params["evolve_h"]),
+                   gradient_correction=params["gradient_correction"], particle_spacing=dx,
                    **gas_core_physics(params))
     sim = Simulation(p, materials, phys, v_drive=None if driven is None else np.zeros_like(x))
 

@@ -67,6 +67,11 @@ def test_sedov_xi_matches_literature():
     assert abs(sedov_exact.xi(3, 1.4) - 1.033) < 1e-3
 
 
+def _m4_3d(q):
+    """The M4 cubic spline in 3-D, W(q h, h) h^3 (written out here, not the engine's kernel)."""
+    return np.where(q < 1, 1 - 1.5 * q ** 2 + 0.75 * q ** 3, np.where(q < 2, 0.25 * (2 - q) ** 3, 0.0)) / np.pi
+
+
 def test_sedov_profile_with_an_integer_ambient_density():
     """rho0 = 1 (an int) gave an integer density array, the shell's 3.8 truncated to 3."""
     r = np.array([0.2, 0.34, 0.5])
@@ -117,13 +122,11 @@ def test_sampled_density_of_a_lattice_and_of_its_scaled_copy():
     eta = 1.3
     k = np.arange(-3, 4)
     off = np.sqrt((np.stack(np.meshgrid(k, k, k, indexing="ij")) ** 2).sum(axis=0)).ravel() / eta
-    f = np.where(off < 1, 1 - 1.5 * off ** 2 + 0.75 * off ** 3, np.where(off < 2, 0.25 * (2 - off) ** 3, 0.0))
-    lattice_sum = f.sum() / np.pi / eta ** 3  # sum_j W(r_j, eta dx) dx^3
+    lattice_sum = _m4_3d(off).sum() / eta ** 3  # sum_j W(r_j, eta dx) dx^3
     # rho h^3 = m eta^3 puts h at eta dx (rho0/rho)^(1/3), a hair above eta dx: solve it here too
     e = eta
     for _ in range(50):
-        qq = off * eta / e
-        rho_l = np.where(qq < 1, 1 - 1.5 * qq ** 2 + 0.75 * qq ** 3, np.where(qq < 2, 0.25 * (2 - qq) ** 3, 0.0)).sum() / np.pi / e ** 3
+        rho_l = _m4_3d(off * eta / e).sum() / e ** 3
         e = eta * rho_l ** (-1.0 / 3.0)
     rho = sedov_exact.sampled_density(x, dx ** 3, eta, "cubic", 3)
     inner = np.all(np.abs(x - 0.5) < 0.2, axis=1)  # out of reach of the free faces
@@ -147,13 +150,10 @@ def test_sampled_density_against_brute_force_on_the_sedov_shell():
     rho = sedov_exact.sampled_density(x, m, eta, "cubic", 3, block=500)
     D = np.sqrt(((x[:, None, :] - x[None, :, :]) ** 2).sum(axis=-1))
 
-    def w(q):
-        return np.where(q < 1, 1 - 1.5 * q ** 2 + 0.75 * q ** 3, np.where(q < 2, 0.25 * (2 - q) ** 3, 0.0)) / np.pi
-
     worst = 0.0
     for i in range(x.shape[0]):
-        h = brentq(lambda hh: m * w(D[i] / hh).sum() - m * eta ** 3, 1e-3, 5.0)  # rho h^3 = m eta^3
-        worst = max(worst, abs(m * w(D[i] / h).sum() / h ** 3 / rho[i] - 1))
+        h = brentq(lambda hh: m * _m4_3d(D[i] / hh).sum() - m * eta ** 3, 1e-3, 5.0)  # rho h^3 = m eta^3
+        worst = max(worst, abs(m * _m4_3d(D[i] / h).sum() / h ** 3 / rho[i] - 1))
     assert worst < 1e-5 and rho.max() > 1.2
 
 
@@ -180,8 +180,7 @@ def _kernel_smoothed_exact_sedov_peak(N, eta, t=0.05):
     each radius (m = dx^3, dx = 1/N): no particles, no bins.  (peak radius / R - 1, peak / rho0)."""
     R = sedov_exact.shock_radius(1.0, 1.0, t, 3, 5.0 / 3.0)
     q = np.linspace(0.0, 2.0, 20001)
-    w = np.where(q < 1, 1 - 1.5 * q ** 2 + 0.75 * q ** 3, np.where(q < 2, 0.25 * (2 - q) ** 3, 0.0)) / np.pi
-    wq = w * q
+    wq = _m4_3d(q) * q
     F = np.concatenate([[0.0], np.cumsum(0.5 * (wq[1:] + wq[:-1]) * np.diff(q))])  # int_0^q w(s) s ds
     s = np.linspace(1e-6, 0.6, 60001)
     rho = sedov_exact.profile(s, t, 1.0, 1.0, 3, 5.0 / 3.0)[0]
