@@ -10,11 +10,14 @@ impactflow.scene.load.memory_estimate) exceeds resolution.max_memory_gb, by
 default half of this machine's physical memory (or cgroup limit), shared by
 the jobs a local sweep runs at once; `sweep --dry-run` prints the estimate.
 
-`impactflow sweep` exit codes: 0 every job done; 1 some jobs failed (after
+`impactflow sweep` exit codes: 0 every job done or capped (stopped at its
+wall-clock cap: a checkpoint, `sweep --continue` resumes it); 1 some jobs failed (after
 reducing what finished; reasons in `impactflow status`); 2 bad input, or the
 campaign folder is in use by another sweep (nothing run); 130 interrupted
 (Ctrl-C: every unfinished job is marked cancelled, one line is printed, and
-the same command continues them).
+the same command continues them).  `impactflow run` exit codes: 0 done; 2 bad
+input; 3 the simulation stopped (a SimulationError: NaN, a collapsing time step);
+4 stopped at its wall-clock cap (run.max_wall_s; `--restart` continues it).
 
 Logging: the commands' informational lines (``# ...``, ``[k/n] job ... ok``, a run's
 output lines) are records of the ``impactflow`` logger at INFO, printed plainly on
@@ -230,7 +233,7 @@ def run_cmd(scene_file, output, overrides, restart, keys):
         click.echo(describe_schema())
         return
     from .engine.simulation import SimulationError
-    from .run import run_scene
+    from .run import RunCapped, run_scene
     from .scene.load import check_memory, memory_estimate
     try:
         scene = load_scene(scene_file, overrides)
@@ -256,6 +259,13 @@ def run_cmd(scene_file, output, overrides, restart, keys):
         ds = run_scene(scene, output, restart=restart, echo=echo)
     except _user_errors() as exc:
         raise UsageFailure(str(exc)) from None
+    except RunCapped as exc:  # a checkpoint: exit 4, and the command that continues it
+        again = " ".join(["impactflow run", str(scene_file), "--output", str(output), "--restart",
+                          *(f"--set {o}" for o in overrides)])
+        click.echo(f"run {scene_file} capped t_reached={exc.t_reached:.4g} s beta={exc.beta:.4f} "
+                   f"beta_change_last_fifth={exc.beta_change_last_fifth:.3g}; continue with: {again} "
+                   f"(--set run.max_wall_s=S for a new cap)")
+        sys.exit(4)
     except SimulationError as exc:
         click.echo(f"impactflow: run stopped: {exc}", err=True)
         sys.exit(3)
@@ -281,12 +291,23 @@ def _load_campaign(campaign_file, output):
               help="Campaign folder (default: next to the campaign file, named after it).")
 @click.option("--dry-run", is_flag=True, help="Print the job table and a cost estimate; run nothing.")
 @click.option("--rerun-failed", is_flag=True, help="Also run the jobs that failed before.")
+@click.option("--continue", "continue_capped", is_flag=True,
+              help="Also resume the jobs that stopped at their wall-clock cap (status capped), each from its restart "
+                   "file with a new cap (run.max_wall_s, or --max-wall-s).")
+@click.option("--max-wall-s", type=click.FloatRange(min=0.0), default=None, metavar="S",
+              help="The wall-clock cap of every job this sweep runs, in s (0: none; default: run.max_wall_s of the "
+                   "campaign file). A cosmetic key: the job ids stay the same.")
 @click.option("--workers", type=int, default=None, help="Worker processes (default: execution.workers).")
 @click.option("--threads-per-job", type=int, default=None, help="numba threads per job (NUMBA_NUM_THREADS).")
 @click.option("--scheduler", default=None, metavar="ADDRESS",
               help="Use an existing dask scheduler (default: $DASK_SCHEDULER_ADDRESS, then execution.scheduler).")
-def sweep_cmd(campaign_file, output, dry_run, rerun_failed, workers, threads_per_job, scheduler):
-    """Run every job of CAMPAIGN_FILE that is not done, on dask; reduce into campaign.nc."""
+def sweep_cmd(campaign_file, output, dry_run, rerun_failed, continue_capped, max_wall_s, workers, threads_per_job,
+              scheduler):
+    """Run every job of CAMPAIGN_FILE that is not done, on dask; reduce into campaign.nc.
+
+    A job that reaches its wall-clock cap is capped, not failed: its results up to the time it
+    reached are in campaign.nc, and --continue resumes it.  Raising run.end_time in the campaign
+    file continues every job from its restart file (the same job ids)."""
     try:
         from .campaign import cost_estimate, job_table, sweep
         camp = _load_campaign(campaign_file, output)
@@ -308,11 +329,21 @@ def sweep_cmd(campaign_file, output, dry_run, rerun_failed, workers, threads_per
                    + (f"; {over} job(s) over it: the sweep would refuse to start" if over else ""))
         return
     from .campaign.execute import SweepInterrupted
+    if continue_capped:
+        from .campaign.store import job_records
+        counts = {}
+        for _, rec in job_records(camp):
+            counts[rec["state"]] = counts.get(rec["state"], 0) + 1
+        if not counts.get("capped"):
+            click.echo(f"# --continue: no job of {campaign_file} stopped at its wall-clock cap (capped); nothing to "
+                       f"continue (" + ", ".join(f"{k}: {v}" for k, v in sorted(counts.items())) + ")")
+            return
     # a bar over the jobs on a terminal; off it (scripts, pipes, batch logs) the [k/n] lines alone
     bar = sys.stdout.isatty() and not _quiet()
     try:
         ds = sweep(camp, echo=_info, rerun_failed=rerun_failed, workers=workers,
-                   threads_per_job=threads_per_job, scheduler=scheduler, bar=bar)
+                   threads_per_job=threads_per_job, scheduler=scheduler, bar=bar,
+                   continue_capped=continue_capped, max_wall_s=max_wall_s)
     except _user_errors() as exc:
         raise UsageFailure(str(exc)) from None
     except SweepInterrupted:  # the sweep has marked its jobs cancelled and said so in one line
@@ -321,7 +352,11 @@ def sweep_cmd(campaign_file, output, dry_run, rerun_failed, workers, threads_per
         click.echo("# interrupted (Ctrl-C); run the same command to continue")
         sys.exit(130)
     click.echo(f"sweep {campaign_file} jobs={ds.attrs['jobs']} ok={ds.attrs['jobs_ok']} "
-               f"failed={ds.attrs['jobs_failed']} -> {camp.output / 'campaign.nc'}")
+               f"failed={ds.attrs['jobs_failed']} capped={ds.attrs['jobs_capped']} -> {camp.output / 'campaign.nc'}")
+    if ds.attrs["jobs_capped"]:
+        click.echo(f"# {ds.attrs['jobs_capped']} job(s) stopped at their wall-clock cap, their results as far as they "
+                   f"got are in campaign.nc; continue them with: impactflow sweep {campaign_file} --continue "
+                   f"[--max-wall-s S]")
     if ds.attrs["jobs_failed"]:
         # exit codes: 0 every job done, 1 some jobs failed (reasons in `impactflow status`),
         # 2 bad input or the folder in use by another sweep (nothing run), 130 interrupted
@@ -333,20 +368,28 @@ def sweep_cmd(campaign_file, output, dry_run, rerun_failed, workers, threads_per
 @click.argument("campaign_file", type=click.Path(dir_okay=False))
 @click.option("--output", type=click.Path(file_okay=False), default=None, help="Campaign folder.")
 def status_cmd(campaign_file, output):
-    """List the jobs of CAMPAIGN_FILE: done, failed (with the reason), pending, running."""
-    from .campaign import job_table, lock_holder
+    """List the jobs of CAMPAIGN_FILE: done, capped, failed (with the reason), pending, running; for each with
+    results the time it reached, beta there and beta's change over the last fifth of its run."""
+    from .campaign import lock_holder
     from .campaign.lock import describe_holder
     camp = _load_campaign(campaign_file, output)
     holder = lock_holder(camp.output)
     if holder:
         click.echo(f"# a sweep is running on {camp.output}: {describe_holder(holder)}")
-    from .campaign.store import _status_record, job_progress
+    from .campaign.store import _status_record, job_progress, job_records
     end_times = {job.id: job.scene["run"]["end_time"] for job in camp.jobs}
     counts = {}
-    for jid, params, state, reason in job_table(camp):
+    for job, rec in job_records(camp):
+        jid, params, state, reason = job.id, job.params, rec["state"], rec["reason"]
         counts[state] = counts.get(state, 0) + 1
-        jdir = camp.output / "jobs" / jid
+        jdir = camp.job_dir(job)
         extra = ""
+        if rec["t_reached"] is not None and state != "running":
+            # where its results stand: the last output of its summary.nc
+            change = rec["beta_change_last_fifth"]
+            extra += (f"  t = {rec['t_reached']:.4g} s beta = {rec['beta']:.4f} last fifth "
+                      + (f"{100 * change:.2g} %" if change is not None and change == change else "n/a")
+                      + ("  settled" if rec["end_reason"] == "beta_settled" else ""))
         if state in ("running", "cancelled"):
             # how far it got: the last progress line of its log (run.py writes one every 2 s)
             prog = job_progress(jdir, end_times.get(jid))
@@ -355,8 +398,10 @@ def status_cmd(campaign_file, output):
                 extra = f"  {prog['percent']:5.1f} % done{eta} (t = {prog['t']:.4g} s, log {prog['age_s']:.0f} s ago)"
             if state == "running" and not holder:
                 extra += "  [no sweep holds the folder: stopped; sweep again to continue]"
-        if reason and state != "ok":
+        if reason and state not in ("ok", "capped"):
             extra += f"  ({reason})"
+        if state == "capped":
+            extra += "  [wall-clock cap: sweep --continue resumes it]"
         if state == "failed" and _status_record(jdir).get("traceback"):
             extra += f"  [traceback: {jdir / 'log.txt'}]"
         click.echo(f"{jid}  {state:9s} " + "  ".join(f"{k}={v}" for k, v in params.items()) + extra)

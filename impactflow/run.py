@@ -48,7 +48,7 @@ import xarray as xr
 from . import __version__
 from . import diagnostics as dg
 from .engine.particles import Particles
-from .engine.simulation import RunStats, Simulation
+from .engine.simulation import RunStats, Simulation, WallCapReached
 from .io import cf
 from .io.particles import IMPACT_MATERIALS, axis_names, clean_attrs, particles_dataset, write_netcdf
 from .io.provenance import git_state
@@ -99,6 +99,42 @@ def snapshot_outputs(every, n_out):
 
 class RunError(RuntimeError):
     """A run that cannot start or continue (bad output folder, mismatched restart)."""
+
+
+class RunCapped(RuntimeError):
+    """The run stopped at its wall-clock cap (run.max_wall_s): a checkpoint, not a failure.
+
+    summary.nc and ejecta.nc hold every output up to ``t_reached`` (s, the last output; its
+    ``end_reason`` attribute is ``wall_cap``), restart.npz the state there; ``--restart``
+    continues it with a new cap.  ``beta`` and ``beta_change_last_fifth`` are the values at
+    ``t_reached``; ``outputs_done`` of ``outputs`` were written; the cap itself struck at
+    ``cap_time`` (s), the steps after ``t_reached`` are done again by the continuation.
+    """
+
+    def __init__(self, message, t_reached, outputs_done, outputs, beta, beta_change_last_fifth, cap_time):
+        super().__init__(message)
+        self.t_reached, self.outputs_done, self.outputs = t_reached, outputs_done, outputs
+        self.beta, self.beta_change_last_fifth, self.cap_time = beta, beta_change_last_fifth, cap_time
+
+
+def _mark_capped(outdir, wall_s):
+    """summary.nc says the run stopped at its wall cap (end_reason = wall_cap, complete = 0, the wall time
+    spent including the steps past the last output), and restart.npz counts that wall time too, so that
+    a continued run's wall_time_s is the whole cost.  Both are rewritten atomically."""
+    summary = outdir / "summary.nc"
+    with xr.open_dataset(summary, decode_times=False) as ds:
+        ds = ds.load()
+    ds.attrs.update(end_reason="wall_cap", complete=0, wall_time_s=wall_s)
+    write_netcdf(ds, summary)
+    restart = outdir / "restart.npz"
+    saved = _load_restart(restart)
+    meta = json.loads(str(saved["meta"]))
+    meta["wall_s"] = wall_s
+    saved["meta"] = np.array(json.dumps(meta))
+    tmp = restart.with_name(restart.name + ".tmp.npz")
+    np.savez(tmp, **saved)
+    os.replace(tmp, restart)
+    return ds
 
 
 def git_revision():
@@ -265,19 +301,23 @@ def _load_restart(path):
 def _restart_scene_change(old, new, outdir):
     """The end time a restart extends from (None: the same scene); RunError for any other change.
 
-    A restart may raise run.end_time (continue a finished or interrupted run to a later time);
-    every other key, cosmetic ones included, must be the one the run was started with.
+    A restart may raise run.end_time (continue a finished or interrupted run to a later time) and
+    change run.max_wall_s (the budget of the continuation: a run stopped at its cap continues with
+    a new one); every other key, cosmetic ones included, must be the one the run was started with.
     """
     if old == new:
         return None
+    # a key the old run's file does not have (added since) and the new scene leaves unset is no change
     changed = sorted(f"{t}.{k}" for t in set(old) | set(new) for k in set(old.get(t, {})) | set(new.get(t, {}))
-                     if old.get(t, {}).get(k, "<unset>") != new.get(t, {}).get(k, "<unset>"))
-    others = [c for c in changed if c != "run.end_time"]
+                     if old.get(t, {}).get(k) != new.get(t, {}).get(k))
+    others = [c for c in changed if c not in ("run.end_time", "run.max_wall_s")]
     if others:
         detail = ", ".join(f"{c} ({_key(old, c)!r} -> {_key(new, c)!r})" for c in others)
         raise RunError(f"--restart: the scene differs from the one {outdir} was started with in {detail}; "
-                       f"a restart may change run.end_time only (to a later time)")
+                       f"a restart may change run.end_time (to a later time) and run.max_wall_s only")
     t_old, t_new = old["run"]["end_time"], new["run"]["end_time"]
+    if t_new == t_old:
+        return None
     if not t_new > t_old:
         raise RunError(f"--restart: run.end_time = {t_new:g} s is not later than the {t_old:g} s {outdir} was "
                        f"started with; a restart may only extend a run")
@@ -443,10 +483,15 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
 
     if not restart:
         write(0)
+    capped = None
     try:
         k_stop = len(out_times) if stop_after is None else min(len(out_times), k_start + stop_after)
         for k in range(k_start, k_stop):
-            sim.run(out_times[k], on_step=on_step)
+            try:
+                sim.run(out_times[k], on_step=on_step)
+            except WallCapReached as exc:
+                capped = (k, exc)
+                break
             vals = rec.record(sim)
             settled = dg.beta_settled(rec.beta_then, vals["beta_change_last_fifth"], tolerance)
             wall = write(k + 1, settled)
@@ -458,7 +503,21 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
                 say(f"# beta settled at t = {sim.time:.4g} s: it changed by {100 * vals['beta_change_last_fifth']:.3g} % "
                     f"over the last fifth (run.beta_tolerance = {100 * tolerance:g} %); the run is complete")
                 break
+        if capped is not None:
+            k, exc = capped
+            ds = _mark_capped(outdir, wall_before + time.perf_counter() - t_wall0)
+            t_reached = float(cf.seconds(ds["time"])[-1])
+            beta = float(ds["beta"].values[-1])
+            change = float(ds["beta_change_last_fifth"].values[-1]) if "beta_change_last_fifth" in ds else math.nan
+            message = (f"stopped at its wall-clock cap (run.max_wall_s = {run['max_wall_s']:g} s) at t = {exc.time:.6g} s; "
+                       f"the results stand at output {k} of {len(out_times)}, t = {t_reached:.6g} s "
+                       f"(beta = {beta:.4f}, change over the last fifth {100 * change:.3g} %); "
+                       f"a restart continues from there with a new cap")
+            say(f"# capped: {message}")
+            capped = RunCapped(message, t_reached, k, len(out_times), beta, change, exc.time)
     finally:
         log.close()
+    if capped is not None:
+        raise capped
     return rec.dataset(dict(attrs_base, wall_time_s=wall_before + time.perf_counter() - t_wall0,
                             steps=sim.stats.steps))

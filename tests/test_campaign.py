@@ -51,11 +51,11 @@ alpha0 = [1.0, 1.5]
 velocity = [1000.0, 2000.0, 3000.0]
 [sweep.zip]
 angle = [90.0, 60.0]
-end_time = [1.0e-4, 2.0e-4]
+escape_velocity = [5.0, 10.0]
 """))
     assert len(c.jobs) == 2 * 3 * 2
-    pairs = {(j.params["angle"], j.params["end_time"]) for j in c.jobs}
-    assert pairs == {(90.0, 1.0e-4), (60.0, 2.0e-4)}  # zipped axes vary together
+    pairs = {(j.params["angle"], j.params["escape_velocity"]) for j in c.jobs}
+    assert pairs == {(90.0, 5.0), (60.0, 10.0)}  # zipped axes vary together
     assert {j.scene["projectile"]["velocity"] for j in c.jobs} == {1000.0, 2000.0, 3000.0}
     assert len({j.id for j in c.jobs}) == 12
 

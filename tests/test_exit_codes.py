@@ -6,9 +6,9 @@ from tests.test_campaign import SCENE, write
 
 
 def test_sweep_exits_1_when_a_job_failed_and_0_when_all_are_done(tmp_path):
-    # run.max_wall_s = 1e-9 s stops the job at its first step: a failed job, not bad input
+    # run.max_steps = 1 stops the job at its second step: a failed job, not bad input
     bad = write(tmp_path, "[sweep]\nalpha0 = [1.0]\n[execution]\nworkers = 1\n",
-                scene=SCENE + "max_wall_s = 1e-9\n")
+                scene=SCENE + "max_steps = 1\n")
     r = CliRunner().invoke(main, ["sweep", str(bad), "--output", str(tmp_path / "bad")])
     assert r.exit_code == 1, r.output
     assert "failed=1" in r.output

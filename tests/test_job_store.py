@@ -210,8 +210,8 @@ def test_failures_keep_the_full_traceback_in_status_and_log(tmp_path, monkeypatc
 
 
 def test_a_simulation_failure_through_the_cli_keeps_its_traceback(tmp_path):
-    # run.max_wall_s = 1e-9 s stops the job at its first step (SimulationError inside run_scene)
-    path = write(tmp_path, "[sweep]\nalpha0 = [1.0]\n[execution]\nworkers = 1\n", scene=SCENE + "max_wall_s = 1e-9\n")
+    # run.max_steps = 1 stops the job at its second step (SimulationError inside run_scene)
+    path = write(tmp_path, "[sweep]\nalpha0 = [1.0]\n[execution]\nworkers = 1\n", scene=SCENE + "max_steps = 1\n")
     out = tmp_path / "camp"
     r = CliRunner().invoke(main, ["sweep", str(path), "--output", str(out)])
     assert r.exit_code == 1, r.output

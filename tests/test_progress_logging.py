@@ -136,8 +136,8 @@ def _plain(text):
 
 @pytest.mark.slow  # 26 s of two real sweeps on a pseudo-terminal; the bar's counting is test_bar_counts_...
 def test_sweep_draws_a_bar_on_a_terminal_and_keeps_the_job_lines_off_it(tmp_path):
-    # two jobs: one done, one stopped by run.max_wall_s at its first step (failed): the bar's counts
-    body = "[sweep]\n[sweep.zip]\nalpha0 = [1.0, 1.5]\nmax_wall_s = [0.0, 1e-9]\n[execution]\nworkers = 2\n"
+    # two jobs: one done, one stopped by run.max_steps at its second step (failed): the bar's counts
+    body = "[sweep]\n[sweep.zip]\nalpha0 = [1.0, 1.5]\nmax_steps = [10000000, 1]\n[execution]\nworkers = 2\n"
     path = write(tmp_path, body)
     rc, text = _run_on_a_terminal(["sweep", str(path), "--output", str(tmp_path / "tty")])
     plain = _plain(text)

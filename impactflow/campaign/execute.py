@@ -12,7 +12,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from .lock import campaign_lock
-from .store import _atomic_write, _status_record, check_store, prepare_store, read_status, write_status
+from .store import _atomic_write, _status_record, check_store, job_record, prepare_store, read_status, write_status
 
 log = logging.getLogger(__name__)
 #: how much of dask's own logging (a LocalCluster's scheduler, nannies and workers) comes through:
@@ -32,7 +32,7 @@ def run_job(job):
     import numba
 
     from ..engine.simulation import SimulationError
-    from ..run import run_scene
+    from ..run import RunCapped, run_scene
     # numba re-reads NUMBA_NUM_THREADS whenever it compiles and refuses a value that
     # differs from its running thread pool; pin the variable to the pool's size, and use
     # the job's thread count (two workers with two threads each on two cores ran 10-60x slower)
@@ -58,6 +58,10 @@ def run_job(job):
         # writes only its own files: xarray's in-process locks are enough.
         with dask.config.set(scheduler="synchronous"):
             run_scene(job["scene"], d, restart=restart)
+    except RunCapped as exc:  # a checkpoint, not a failure: no traceback, and the task succeeds
+        write_status(d, "capped", str(exc), t_reached=exc.t_reached, beta=exc.beta,
+                     beta_change_last_fifth=exc.beta_change_last_fifth, cap_time=exc.cap_time)
+        return str(d)
     except Exception as exc:
         reason = f"simulation stopped: {exc}" if isinstance(exc, SimulationError) else f"{type(exc).__name__}: {exc}"
         record_failure(d, reason, traceback.format_exc())
@@ -246,31 +250,41 @@ def make_jobqueue_cluster(cfg, threads_per_job=1):
 
 
 def sweep(camp, echo=None, rerun_failed=False, workers=None, threads_per_job=None, scheduler=None,
-          job_fn=None, bar=False):
+          job_fn=None, bar=False, continue_capped=False, max_wall_s=None):
     """Run every job that is not done; reduce into campaign.nc; returns the reduced Dataset.
 
     echo: where the sweep's lines go (``# campaign ...``, ``[k/n] job ... ok``); default: this
     module's logger at INFO.  bar: also draw a progress bar over the jobs
     (:class:`~impactflow.campaign.progress.JobsBar`; for a terminal).
 
+    A job stopped at its wall-clock cap (state ``capped``) keeps its results (campaign.nc holds
+    them); ``continue_capped`` resumes such jobs from their restart files, each with a new cap
+    (run.max_wall_s of the campaign file, or ``max_wall_s`` s, which overrides it for every job
+    this sweep runs; 0: none).  A job whose run.end_time the campaign file raised since it ran
+    continues from its restart file in any sweep.  campaign.nc is rewritten as each job finishes
+    (its ``sweep_state`` attribute is ``running`` until the sweep ends).
+
     Holds the campaign folder's lock (:mod:`impactflow.campaign.lock`) throughout: a second
     sweep of the same folder raises CampaignBusy, naming this one, before touching anything.
     """
     echo = echo or log.info
     # every job that would run fits its memory limit, before anything is written (the lock file included)
-    check_resources(camp, workers, scheduler, rerun_failed)
+    check_resources(camp, workers, scheduler, rerun_failed, continue_capped)
     check_store(camp)  # a folder of another campaign is refused before the lock file is made in it
     with campaign_lock(camp.output):
-        return _sweep_locked(camp, echo, rerun_failed, workers, threads_per_job, scheduler, job_fn, bar)
+        return _sweep_locked(camp, echo, rerun_failed, workers, threads_per_job, scheduler, job_fn, bar,
+                             continue_capped, max_wall_s)
 
 
-def _todo(camp, rerun_failed):
-    """The jobs a sweep runs: not done, and not failed unless ``rerun_failed`` (reads only)."""
+def _todo(camp, rerun_failed, continue_capped=False):
+    """The jobs a sweep runs: not done, not failed unless ``rerun_failed``, not capped unless
+    ``continue_capped`` (reads only; a job stored under its legacy id is found by Campaign.job_dir)."""
     todo = []
     for job in camp.jobs:
         d = camp.job_dir(job)
-        state = read_status(d)[0] if d.exists() else "pending"
-        if state == "ok" or (state == "failed" and not rerun_failed):
+        state = read_status(d, job.scene)[0] if d.exists() else "pending"
+        if (state == "ok" or (state == "failed" and not rerun_failed)
+                or (state == "capped" and not continue_capped)):
             continue
         todo.append(job)
     return todo
@@ -306,11 +320,11 @@ def job_memory(camp, workers=None, scheduler=None, jobs=None):
     return rows
 
 
-def check_resources(camp, workers=None, scheduler=None, rerun_failed=False):
+def check_resources(camp, workers=None, scheduler=None, rerun_failed=False, continue_capped=False):
     """Refuse (CampaignError, exit code 2) a sweep any of whose jobs to run would need more memory than
     its limit (:func:`job_memory`), naming the largest one and counting the others; nothing is written."""
     from .spec import CampaignError
-    rows = job_memory(camp, workers, scheduler, _todo(camp, rerun_failed))
+    rows = job_memory(camp, workers, scheduler, _todo(camp, rerun_failed, continue_capped))
     over = [r for r in rows if r[1]["bytes"] > r[2]]
     log.debug("memory estimates: %s", ", ".join(f"{j.id} {e['bytes'] / 1e9:.3g} GB" for j, e, _, _ in rows))
     if not over:
@@ -431,7 +445,7 @@ def _mark_cancelled(camp, jobs, reported):
     counts = {"running": 0, "not started": 0, "finished": 0}
     for job in jobs:
         d = camp.job_dir(job)
-        if job.id in reported or read_status(d)[0] == "ok":
+        if job.id in reported or read_status(d, job.scene)[0] in ("ok", "capped"):
             counts["finished"] += 1  # recorded by this sweep, or done just before the workers stopped
             continue
         started = (d / "log.txt").is_file() or _status_record(d).get("state") in ("running", "failed")
@@ -441,18 +455,19 @@ def _mark_cancelled(camp, jobs, reported):
     return counts
 
 
-def _sweep_locked(camp, echo, rerun_failed, workers, threads_per_job, scheduler, job_fn, bar=False):
+def _sweep_locked(camp, echo, rerun_failed, workers, threads_per_job, scheduler, job_fn, bar=False,
+                  continue_capped=False, max_wall_s=None):
     prepare_store(camp)
-    todo = _todo(camp, rerun_failed)
+    todo = _todo(camp, rerun_failed, continue_capped)
     n_done = len(camp.jobs) - len(todo)
-    echo(f"# campaign {camp.name}: {len(camp.jobs)} jobs, {n_done} done or failed, {len(todo)} to run "
+    echo(f"# campaign {camp.name}: {len(camp.jobs)} jobs, {n_done} done, capped or failed, {len(todo)} to run "
          f"-> {camp.output}")
     if todo:
         reported, clients = set(), [None, None]
         interrupted = False
         try:
             _run_jobs(camp, todo, echo, workers, threads_per_job, scheduler, job_fn or run_job, reported, clients,
-                      bar)
+                      bar, max_wall_s)
         except KeyboardInterrupt:
             interrupted = True
         finally:
@@ -475,7 +490,8 @@ def _sweep_locked(camp, echo, rerun_failed, workers, threads_per_job, scheduler,
     return ds
 
 
-def _run_jobs(camp, todo, echo, workers, threads_per_job, scheduler, job_fn, reported, clients, bar=False):
+def _run_jobs(camp, todo, echo, workers, threads_per_job, scheduler, job_fn, reported, clients, bar=False,
+              max_wall_s=None):
     """Submit the jobs and record each outcome as it comes; ``reported`` collects the ids recorded,
     ``clients`` the [client, cluster] to close (left to the caller, also after Ctrl-C); ``bar``: a
     progress bar over the jobs while they run."""
@@ -496,7 +512,11 @@ def _run_jobs(camp, todo, echo, workers, threads_per_job, scheduler, job_fn, rep
                 client.register_plugin(_ignore_sigint_plugin())
         futures = {}
         for job in todo:
-            spec = dict(id=job.id, dir=str(camp.job_dir(job).resolve()), scene=job.scene,
+            scene = job.scene
+            if max_wall_s is not None:  # a cosmetic key: the job id is the same
+                scene = {t: dict(keys) for t, keys in scene.items()}
+                scene["run"]["max_wall_s"] = float(max_wall_s)
+            spec = dict(id=job.id, dir=str(camp.job_dir(job).resolve()), scene=scene,
                         threads=threads_per_job or camp.execution["threads_per_job"])
             futures[client.submit(job_fn, spec, key=f"job-{job.id}", pure=False)] = job
         log.debug("submitted %d job(s) to %s", len(futures), getattr(client.scheduler, "address", "?"))
@@ -531,8 +551,13 @@ def _collect(camp, todo, futures, echo, reported, progress):
         job = futures[fut]
         k += 1
         err = fut.exception()
+        detail = ""
         if err is None:
-            state = "ok"
+            rec = job_record(camp.job_dir(job), job.scene)
+            state = "capped" if rec["state"] == "capped" else "ok"
+            if state == "capped":
+                detail = (f"  (capped at its wall-clock limit: t = {rec['t_reached']:.4g} s, beta = {rec['beta']:.4f}; "
+                          f"sweep --continue resumes it)")
         else:
             state, reason = read_status(camp.job_dir(job))
             if state != "failed":  # raised outside run_job, or its worker died
@@ -543,8 +568,20 @@ def _collect(camp, todo, futures, echo, reported, progress):
             state = "failed"
             log.warning("job %s failed: %s (traceback: %s)", job.id, reason, camp.job_dir(job) / "log.txt")
         reported.add(job.id)
-        progress.job_done(job.id, state == "ok")
+        progress.job_done(job.id, state != "failed")
         log.debug("job %s %s after %.1f s of the sweep, try %s", job.id, state, time.perf_counter() - t0,
                   _status_record(camp.job_dir(job)).get("tries", "?"))
         echo(f"[{k}/{len(todo)}] job {job.id} {state}  "
-             + ", ".join(f"{a}={b}" for a, b in job.params.items()))
+             + ", ".join(f"{a}={b}" for a, b in job.params.items()) + detail)
+        if k < len(todo):
+            _reduce_partial(camp)
+
+
+def _reduce_partial(camp):
+    """campaign.nc as far as the jobs got, while the sweep goes on (sweep_state = running); a reduction
+    that fails is a warning, never the sweep's end."""
+    from .reduce import reduce_campaign
+    try:
+        reduce_campaign(camp, sweep_state="running")
+    except Exception as exc:  # noqa: BLE001 - the jobs matter more than the interim file
+        log.warning("interim campaign.nc not written: %s: %s", type(exc).__name__, exc)

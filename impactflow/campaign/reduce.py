@@ -11,9 +11,15 @@ Variables: the final ``beta``, ``beta_along_impact``, ``ejecta_mass``,
 ``crater_radius``, ``crater_depth``, ``wall_time`` (s), ``steps``, the
 conservation errors; ``ejecta_mass_cumulative`` over ``ejecta_velocity``;
 ``beta_t`` and ``ejecta_mass_t`` over ``time`` (a CF time coordinate: seconds since a nominal
-epoch, see :mod:`impactflow.io.cf`); ``status`` (ok, failed,
-cancelled, pending, running) and ``failure_reason`` strings.  NaN where a
-job did not finish.  Written compressed (netCDF4, zlib) and atomically, CF-1.10 clean
+epoch, see :mod:`impactflow.io.cf`); ``status`` (ok, capped, failed,
+cancelled, pending, running) and ``failure_reason`` strings; ``beta_settled``
+(1 where beta changed by less than the settling tolerance over the last fifth).
+Every job with a summary.nc gives its last state (a capped, cancelled or running
+job: the values at the time it reached, ``end_time``); NaN for pending and
+failed jobs.  The Richardson variables use only the jobs that ran to their end
+(status ok: end time or beta settled), never a capped one (its beta is of an
+earlier time); ``beta_levels_settled`` counts how many of the levels they used
+had a settled beta.  Written compressed (netCDF4, zlib) and atomically, CF-1.10 clean
 (global Conventions, title, history, source, references; no _FillValue on coordinates).
 """
 from __future__ import annotations
@@ -48,8 +54,16 @@ FINAL_VARIABLES = {
     "beta_change_last_fifth": ("1", "relative change of beta over the last fifth of the run, "
                                     "(beta(t_end) - beta(0.8 t_end)) / beta(t_end)"),
     "end_time": ("s", "simulated time the job reached (earlier than run.end_time when beta settled, "
-                      "run.beta_tolerance)"),
+                      "run.beta_tolerance, or when the job stopped at its wall-clock cap: status capped)"),
 }
+
+#: the settling tolerance of beta_settled where a scene sets no run.beta_tolerance (the 1 % over the
+#: last fifth that the campaigns use)
+DEFAULT_SETTLING_TOLERANCE = 0.01
+
+#: the job states whose summary.nc gives a last state to reduce (failed: NaN, its state is suspect; pending
+#: with a summary.nc: a job whose run.end_time was raised, at the time it reached before)
+STATES_WITH_RESULTS = ("ok", "capped", "running", "cancelled", "pending")
 
 
 def _dims(camp):
@@ -85,8 +99,11 @@ def _index(camp, job):
     return tuple(idx)
 
 
-def reduce_campaign(camp, write=True):
-    """campaign.nc from the job folders (finished or not); returns the Dataset."""
+def reduce_campaign(camp, write=True, sweep_state="finished"):
+    """campaign.nc from the job folders (finished or not); returns the Dataset.
+
+    sweep_state: the ``sweep_state`` attribute (``running`` for the interim file that a sweep
+    writes as its jobs finish, ``finished`` after)."""
     from .store import read_status
     dims, coords = _dims(camp)
     shape = tuple(len(coords[d][1]) for d in dims)
@@ -96,17 +113,24 @@ def reduce_campaign(camp, write=True):
     status = np.full(shape, "pending", dtype=object)
     reason = np.full(shape, "", dtype=object)
     job_ids = np.full(shape, "", dtype=object)
+    settled = np.full(shape, -1, dtype=np.int8)
     cum = np.full(shape + (EJECTA_VELOCITY_GRID.size,), np.nan)
     series = {}
     for job in camp.jobs:
         i = _index(camp, job)
         job_ids[i] = job.id
         d = camp.job_dir(job)
-        state, why = read_status(d) if d.exists() else ("pending", "")
+        state, why = read_status(d, job.scene) if d.exists() else ("pending", "")
         status[i], reason[i] = state, why
-        if state != "ok":
+        if state not in STATES_WITH_RESULTS or not (d / "summary.nc").is_file():
             continue
-        with xr.open_dataset(d / "summary.nc", decode_times=False) as s:
+        try:
+            s = xr.open_dataset(d / "summary.nc", decode_times=False)
+        except Exception:  # noqa: BLE001 - a running job's file is replaced atomically; a broken one is no result
+            continue
+        with s:
+            if s.sizes.get("time", 0) == 0:
+                continue
             for k in FINAL_VARIABLES:
                 if k == "impact_spacing":
                     finals[k][i] = float(s.attrs.get("spacing", np.nan))
@@ -118,6 +142,10 @@ def reduce_campaign(camp, write=True):
             wall[i] = float(s.attrs["wall_time_s"])
             steps[i] = float(s.attrs["steps"])
             series[i] = (cf.seconds(s["time"]), s["beta"].values, s["ejecta_mass"].values)
+            tol = float(s.attrs.get("beta_tolerance", 0.0) or 0.0) or DEFAULT_SETTLING_TOLERANCE
+            change = finals["beta_change_last_fifth"][i]
+            settled[i] = int(s.attrs.get("end_reason", "") == "beta_settled"
+                             or (np.isfinite(change) and abs(change) < tol and finals["beta"][i] > 1.0))
     times = np.unique(np.round(np.concatenate([v[0] for v in series.values()]), 12)) if series else np.zeros(1)
     beta_t = np.full(shape + (times.size,), np.nan)
     ej_t = np.full(shape + (times.size,), np.nan)
@@ -132,7 +160,13 @@ def reduce_campaign(camp, write=True):
                                     {"units": "kg", "long_name": "cumulative ejecta mass M(>v) at the end time"})
     dv["beta_t"] = (dims + ["time"], beta_t, {"units": "1", "long_name": "beta(t) on the common time grid"})
     dv["ejecta_mass_t"] = (dims + ["time"], ej_t, {"units": "kg", "long_name": "ejecta mass(t)"})
-    dv["status"] = (dims, status.astype(str), {"long_name": "job state: ok, failed, cancelled, pending, running"})
+    dv["status"] = (dims, status.astype(str), {"long_name": "job state: ok, capped (stopped at its wall-clock cap, "
+                                                            "values at end_time), failed, cancelled, pending, running"})
+    dv["beta_settled"] = (dims, settled, {"long_name": "whether beta settled: changed by less than run.beta_tolerance "
+                                                       f"(unset: {DEFAULT_SETTLING_TOLERANCE:g}) over the last fifth "
+                                                       "of the job's run", "units": "1",
+                                          "flag_values": np.array([0, 1], dtype=np.int8),
+                                          "flag_meanings": "not_settled settled", "_FillValue": np.int8(-1)})
     dv["failure_reason"] = (dims, reason.astype(str), {"long_name": "why a job failed or was cancelled"})
     dv["job_id"] = (dims, job_ids.astype(str), {"long_name": "job folder under jobs/"})
     coords = dict(coords)
@@ -143,35 +177,49 @@ def reduce_campaign(camp, write=True):
     ds = xr.Dataset(dv, coords=coords)
     for rdim in RESOLUTION_DIMS:
         if rdim in dims and ds.sizes[rdim] >= 3:
-            _add_richardson(ds, camp, rdim)
+            _add_richardson(ds, camp, rdim, status == "ok", settled == 1)
     ds.attrs.update(
         title=f"impactflow campaign {camp.path.stem}: final and time-resolved results of every job",
         campaign=str(camp.path), impactflow_version=__version__,
         provenance=json.dumps(dict(version=__version__, campaign=str(camp.path.resolve()),
                                    identity=camp.identity, execution=camp.execution,
                                    **environment_provenance(), base_scene=camp.base_scene)),
-        jobs=len(camp.jobs), jobs_ok=int(np.sum(status == "ok")), jobs_failed=int(np.sum(status == "failed")))
+        jobs=len(camp.jobs), jobs_ok=int(np.sum(status == "ok")), jobs_failed=int(np.sum(status == "failed")),
+        jobs_capped=int(np.sum(status == "capped")), jobs_settled=int(np.sum(settled == 1)), sweep_state=sweep_state)
     if write:
         enc = {k: {"zlib": True, "complevel": 4} for k, v in ds.data_vars.items() if v.dtype.kind == "f"}
         write_netcdf(ds, camp.output / "campaign.nc", encoding=enc)
     return ds
 
 
-def _add_richardson(ds, camp, rdim):
+def _add_richardson(ds, camp, rdim, finished, settled):
     """beta and ejecta mass extrapolated in the spacing over the resolution axis `rdim` (3 finest levels).
 
     Relative spacing of a level: N^(-1/d) for target_particles, 1/cppr for projectile_cppr.
     Writes beta_extrapolated, beta_error (|extrapolated - finest|), beta_order (observed order;
-    NaN where the three finest levels are not monotone) and the same for ejecta_mass.
+    NaN where the three finest levels are not monotone) and the same for ejecta_mass, from the
+    levels whose job ran to its end (``finished``: status ok); beta_levels_settled counts the
+    levels used whose beta settled (``settled``).
     """
     from ..diagnostics.convergence import richardson
     dim = camp.base_scene["run"]["dimension"]
     dim = 2 if dim == "rz" else dim
     levels = np.asarray(ds[rdim].values, float)
     h = levels ** (-1.0 / dim) if rdim == "resolution" else 1.0 / levels
+    dims = list(ds["beta"].dims)
+    order_of = [dims.index(d) for d in dims if d != rdim] + [dims.index(rdim)]
+    done = np.transpose(finished, order_of)
+    ok_settled = np.transpose(finished & settled, order_of)
+    other = [d for d in dims if d != rdim]
+    used = np.zeros(done.shape[:-1], dtype=np.int8)
+    coarse_to_fine = np.argsort(-h)
+    for idx in np.ndindex(*done.shape[:-1]):
+        finest = [j for j in coarse_to_fine if done[idx][j]][-3:]  # the levels richardson() takes
+        used[idx] = int(ok_settled[idx][finest].sum()) if len(finest) == 3 else 0
+    ds["beta_levels_settled"] = (other, used, {"units": "1", "long_name": "how many of the three levels behind "
+                                               "beta_extrapolated had a settled beta (beta_settled; 3: all)"})
     for var in ("beta", "ejecta_mass"):
-        da = ds[var]
-        other = [d for d in da.dims if d != rdim]
+        da = ds[var].where(xr.DataArray(finished, dims=dims))
         moved = da.transpose(*other, rdim).values
         ext = np.full(moved.shape[:-1], np.nan)
         est = np.full(moved.shape[:-1], np.nan)

@@ -17,12 +17,18 @@ from ..scene.schema import _shown
 log = logging.getLogger(__name__)
 
 #: scene keys that do not change a job's physics (excluded from its id)
-COSMETIC_KEYS = {("run", "snapshot_every"), ("run", "snapshot_stride"), ("run", "max_wall_s"),
+COSMETIC_KEYS = {("run", "snapshot_every"), ("run", "snapshot_stride"), ("run", "max_wall_s"), ("run", "max_steps"),
                  ("resolution", "max_particles"), ("resolution", "single_particle_projectile"),
                  ("resolution", "max_memory_gb")}
+#: keys that say how long a job runs, not what it runs: left out of its id, so that raising
+#: run.end_time (or the wall cap, a cosmetic key) continues the same job from its restart file
+RUN_LENGTH_KEYS = {("run", "end_time")}
 #: cosmetic keys that are not part of a campaign's identity either: raising a resource limit in the
 #: campaign file keeps its folder (max_memory_gb is also left out of a resolved scene when unset)
 IDENTITY_EXCLUDED = {("resolution", "max_memory_gb")}
+#: left out of the identity since 2026-12-24 (a longer run or a new cap is the same campaign); a folder
+#: stored before is recognised by the identity it had (Campaign.legacy_identity) and relabelled
+IDENTITY_RUN_LENGTH = {("run", "end_time"), ("run", "max_wall_s")}
 #: keys whose default changed after campaigns were stored: unset, the identity hashes the value the old
 #: default had, so that a folder made before is still this campaign's (run.snapshot_every: 0 until the
 #: default snapshots; unset changed every campaign's identity, and a resumed sweep was refused)
@@ -42,7 +48,7 @@ HASHED_WHEN_SET = {("target", k) for k in ("strength_model", "intact_cohesion", 
 #: identity as None when they were added, and stay in it)
 IDENTITY_WHEN_SET = {("physics", k) for k in ("conductivity", "av_switch", "av_alpha_min", "av_switch_solids",
                                                "balsara")} | {
-    ("projectile", "alpha0"), ("run", "beta_tolerance")}
+    ("projectile", "alpha0"), ("run", "beta_tolerance"), ("run", "max_steps")}
 
 
 #: sweep-key aliases and the dimension names campaign.nc uses for them
@@ -71,6 +77,7 @@ class Job:
     id: str
     params: dict            # dimension name -> value
     scene: dict             # resolved scene
+    legacy_id: str = ""     # its id before run.end_time left the hash (legacy_job_id)
 
 
 @dataclass
@@ -87,14 +94,23 @@ class Campaign:
 
     @property
     def identity(self):
-        """What makes two campaign folders the same campaign: the base scene and the axis names."""
+        """What makes two campaign folders the same campaign: the base scene (less how long its jobs
+        run: run.end_time, run.max_wall_s) and the axis names."""
+        return self._identity(IDENTITY_EXCLUDED | IDENTITY_RUN_LENGTH)
+
+    @property
+    def legacy_identity(self):
+        """The identity as it was computed before run.end_time and run.max_wall_s left it."""
+        return self._identity(IDENTITY_EXCLUDED)
+
+    def _identity(self, excluded):
         base = copy.deepcopy(self.base_scene)
         for (t, k), old in IDENTITY_OLD_DEFAULTS.items():
             if t in base and k in base[t] and base[t][k] is None:
                 base[t][k] = old
         for _, (t, k), _ in self.axes + self.zip_axes:
             base[t][k] = None
-        for t, k in IDENTITY_EXCLUDED:
+        for t, k in excluded:
             base.get(t, {}).pop(k, None)
         for t, k in IDENTITY_WHEN_SET:
             if base.get(t, {}).get(k, 0) is None:
@@ -103,13 +119,29 @@ class Campaign:
                                        sort_keys=True).encode()).hexdigest()[:16]
 
     def job_dir(self, job):
-        return self.output / "jobs" / job.id
+        """The job's folder, jobs/<id>; a folder stored under its legacy id (before run.end_time left
+        the id) while no jobs/<id> exists yet (a sweep's prepare_store renames it)."""
+        d = self.output / "jobs" / job.id
+        if job.legacy_id and job.legacy_id != job.id and not d.exists():
+            old = self.output / "jobs" / job.legacy_id
+            if old.is_dir():
+                return old
+        return d
 
 
 def job_id(scene):
-    """Hash of the resolved physics parameters (cosmetic keys left out)."""
+    """Hash of the resolved physics parameters (cosmetic keys and run.end_time left out)."""
+    return _job_hash(scene, COSMETIC_KEYS | RUN_LENGTH_KEYS)
+
+
+def legacy_job_id(scene):
+    """The id a job had before run.end_time left it (its folder in a store made before 2026-12-24)."""
+    return _job_hash(scene, COSMETIC_KEYS)
+
+
+def _job_hash(scene, excluded):
     phys = {t: {k: v for k, v in keys.items()
-                if (t, k) not in COSMETIC_KEYS and not ((t, k) in HASHED_WHEN_SET and v is None)}
+                if (t, k) not in excluded and not ((t, k) in HASHED_WHEN_SET and v is None)}
             for t, keys in scene.items()}
     return hashlib.sha1(json.dumps(phys, sort_keys=True).encode()).hexdigest()[:12]
 
@@ -194,6 +226,11 @@ def load_campaign(path, output=None):
     if len(set(names)) != len(names):
         raise CampaignError(f"{where}: a key is swept twice: {names}")
     keys = [a[1] for a in axes + zip_axes]
+    for t, k in RUN_LENGTH_KEYS:
+        if (t, k) in keys:
+            raise CampaignError(f"{where}: [sweep] {t}.{k} cannot be swept: it says how long a job runs, not what "
+                                f"it runs (beta_t in campaign.nc gives beta at every earlier output time); set it "
+                                f"in the scene, and raise it to continue the jobs")
     if ("resolution", "target_particles") in keys and (base["resolution"]["projectile_cppr"] > 0
                                                        or base["resolution"]["spacing"] > 0):
         raise CampaignError(f"{where}: sweep.resolution sets resolution.target_particles, which this scene "
@@ -276,5 +313,5 @@ def expand(camp, where):
         if jid in seen:
             raise CampaignError(f"{where}: jobs {seen[jid]} and {label} have the same physics")
         seen[jid] = label
-        jobs.append(Job(jid, params, scene))
+        jobs.append(Job(jid, params, scene, legacy_job_id(scene)))
     return jobs

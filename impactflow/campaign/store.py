@@ -48,24 +48,70 @@ def _status_record(job_dir):
         return {}
 
 
-def read_status(job_dir):
-    """(state, reason) of a job folder: ok only when summary.nc opens and is complete."""
+def job_record(job_dir, scene=None):
+    """Where a job folder stands: a dict with
+
+    - ``state``: ``ok`` (summary.nc opens and is complete: run to its end time, or beta settled),
+      ``capped`` (stopped at its wall-clock cap, run.max_wall_s: a checkpoint; ``sweep --continue``
+      resumes it), ``failed``, ``cancelled``, ``running`` or ``pending``;
+    - ``reason``: why it is not ok ('' when ok);
+    - ``t_reached`` (s), ``beta``, ``beta_change_last_fifth`` and ``end_reason`` (``end_time``,
+      ``beta_settled``, ``wall_cap``, ``running``) from the last output of its summary.nc (None
+      without a readable one).
+
+    ``scene``: the job's resolved scene as the campaign file now gives it.  A job that ran to an
+    earlier run.end_time than the scene's (and whose beta did not settle) is ``pending``: the
+    sweep continues it from its restart file (the restart extension of ``impactflow run``).
+    """
     job_dir = Path(job_dir)
     st = _status_record(job_dir)
+    out = dict(state=st.get("state", "pending"), reason=st.get("reason", ""), t_reached=None, beta=None,
+               beta_change_last_fifth=None, end_reason=None)
     summary = job_dir / "summary.nc"
+    complete, ran_to = False, None
     if summary.is_file():
         try:
             import xarray as xr
-            with xr.open_dataset(summary) as ds:
-                if int(ds.attrs.get("complete", 0)) == 1:
-                    return "ok", ""
+
+            from ..io import cf
+            with xr.open_dataset(summary, decode_times=False) as ds:
+                complete = int(ds.attrs.get("complete", 0)) == 1
+                out["end_reason"] = str(ds.attrs.get("end_reason", "end_time" if complete else "running"))
+                if ds.sizes.get("time", 0):
+                    out["t_reached"] = float(cf.seconds(ds["time"])[-1])
+                    out["beta"] = float(ds["beta"].values[-1])
+                    if "beta_change_last_fifth" in ds:
+                        out["beta_change_last_fifth"] = float(ds["beta_change_last_fifth"].values[-1])
+                try:
+                    ran_to = float(json.loads(ds.attrs.get("scene", "{}"))["run"]["end_time"])
+                except (ValueError, KeyError, TypeError):
+                    ran_to = None
         except Exception as exc:  # noqa: BLE001 - a corrupt file is simply not done
-            st.setdefault("reason", f"summary.nc unreadable: {exc}")
-    state = st.get("state", "pending")
-    if state == "ok":
-        state = "failed"  # marked ok but the result does not validate
-        st["reason"] = "summary.nc missing or incomplete"
-    return state, st.get("reason", "")
+            out["reason"] = out["reason"] or f"summary.nc unreadable: {exc}"
+            complete = False
+    if complete:
+        want = None if scene is None else float(scene["run"]["end_time"])
+        if (want is not None and ran_to is not None and want > ran_to * (1 + 1e-12)
+                and out["end_reason"] != "beta_settled" and (job_dir / "restart.npz").is_file()):
+            out.update(state="pending", reason=f"run.end_time raised from {ran_to:g} s to {want:g} s: "
+                                               f"continues from its restart file")
+        else:
+            out.update(state="ok", reason="")
+        return out
+    if out["state"] == "ok":
+        out["state"] = "failed"  # marked ok but the result does not validate
+        out["reason"] = "summary.nc missing or incomplete"
+    elif out["end_reason"] == "wall_cap" and out["state"] not in ("running", "failed"):
+        out["state"] = "capped"  # the summary says so, whatever the record (e.g. none was written)
+    if out["state"] == "capped" and out["t_reached"] is None:
+        out.update(state="failed", reason="capped, but its summary.nc is missing or unreadable")
+    return out
+
+
+def read_status(job_dir, scene=None):
+    """(state, reason) of a job folder (:func:`job_record`)."""
+    rec = job_record(job_dir, scene)
+    return rec["state"], rec["reason"]
 
 
 def write_status(job_dir, state, reason="", **extra):
@@ -88,7 +134,7 @@ def check_store(camp):
             old = json.loads(ident_file.read_text())
         except (OSError, ValueError) as exc:
             raise CampaignError(f"{ident_file} is unreadable ({exc}); choose another --output") from None
-        if old.get("identity") != camp.identity:
+        if old.get("identity") not in (camp.identity, camp.legacy_identity):
             raise CampaignError(f"{out} holds the jobs of another campaign ({old.get('campaign')}); "
                                 f"choose another --output")
     elif out.exists() and (out / "jobs").exists():
@@ -104,9 +150,17 @@ def prepare_store(camp):
     _atomic_write(ident_file, json.dumps(dict(identity=camp.identity, campaign=str(camp.path.resolve())), indent=1))
     for job in camp.jobs:
         d = camp.job_dir(job)
+        if d.name != job.id:  # stored under its legacy id (run.end_time was part of it): relabel
+            os.replace(d, d.with_name(job.id))
+            d = camp.job_dir(job)
         d.mkdir(exist_ok=True)
-        if not (d / "job.toml").is_file():
-            _atomic_write(d / "job.toml", f"# job {job.id}: {json.dumps(job.params)}\n" + scene_toml(job.scene))
+        text = f"# job {job.id}: {json.dumps(job.params)}\n" + scene_toml(job.scene)
+        try:
+            same = (d / "job.toml").read_text() == text
+        except OSError:
+            same = False
+        if not same:  # new, or run.end_time / run.max_wall_s changed in the campaign file
+            _atomic_write(d / "job.toml", text)
 
 
 #: run.py's progress line in a job's log.txt: "t = 1.2e-04 s  step 120  dt = ... (courant)   29.7 %  ETA 1517 s"
@@ -150,8 +204,15 @@ def job_progress(job_dir, end_time=None, tail_bytes=16384):
 
 def job_table(camp):
     """Rows (id, params, state, reason) of every job."""
+    return [(job.id, job.params, rec["state"], rec["reason"]) for job, rec in job_records(camp)]
+
+
+def job_records(camp):
+    """[(job, :func:`job_record` dict)] of every job of the campaign (pending where no folder exists)."""
     rows = []
     for job in camp.jobs:
-        state, reason = read_status(camp.job_dir(job)) if camp.job_dir(job).exists() else ("pending", "")
-        rows.append((job.id, job.params, state, reason))
+        d = camp.job_dir(job)
+        rec = job_record(d, job.scene) if d.exists() else dict(state="pending", reason="", t_reached=None, beta=None,
+                                                               beta_change_last_fifth=None, end_reason=None)
+        rows.append((job, rec))
     return rows

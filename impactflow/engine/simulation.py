@@ -41,6 +41,19 @@ class SimulationError(RuntimeError):
     """A run that cannot go on; the message names step, particle, field and criterion."""
 
 
+class WallCapReached(SimulationError):
+    """The run's wall-clock budget (``max_wall_s``) is spent: a checkpoint, not a failure.
+
+    The state is sound; :func:`impactflow.run.run_scene` keeps the results up to the last output
+    and a restart continues from there (with a new budget).  ``time`` (s) and ``steps`` are
+    where the cap stopped the integration.
+    """
+
+    def __init__(self, message, time, steps):
+        super().__init__(message)
+        self.time, self.steps = time, steps
+
+
 @dataclass
 class Physics:
     """Numerical and physical options of a run (SI units).
@@ -715,9 +728,9 @@ class Simulation:
                     f"of {t_end:.6g} s (last dt {self.dt:.3g} s limited by {self.history[-1].criterion})")
             # the cap is on this process's whole run: every earlier call's wall time counts
             if self.stats.wall_time_s + (time.perf_counter() - t0) > self.ph.max_wall_s:
-                raise SimulationError(
-                    f"wall-clock cap max_wall_s = {self.ph.max_wall_s:.0f} s reached at step "
-                    f"{self.stats.steps}, t = {self.time:.6g} s of {t_end:.6g} s")
+                raise WallCapReached(
+                    f"wall-clock cap max_wall_s = {self.ph.max_wall_s:.4g} s reached at step "
+                    f"{self.stats.steps}, t = {self.time:.6g} s of {t_end:.6g} s", self.time, self.stats.steps)
             target = min(t_end, next_out)
             rec = self.step(dt_max=target - self.time)
             if on_step is not None:

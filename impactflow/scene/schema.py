@@ -144,8 +144,11 @@ SCHEMA = {
         "beta_tolerance": Key(float, None, "-", "stop early, as complete, once beta has changed by less than this "
                               "fraction over the last fifth of the run (checked at each output; end_time is then "
                               "the longest run; unset: run to end_time)", check="positive"),
-        "max_wall_s": Key(float, 0.0, "s", "stop with an error after this wall time (0: no limit)",
-                          check="nonnegative"),
+        "max_wall_s": Key(float, 0.0, "s", "the run's wall-clock budget (0: no limit): once spent, the run stops "
+                          "as capped, a checkpoint and not a failure: its results up to the last output stand, and "
+                          "a restart (sweep --continue) continues it with a new budget", check="nonnegative"),
+        "max_steps": Key(int, None, "-", "stop with an error (a failed run) after this many time steps: a guard "
+                         "against a collapsing time step (unset: 10 million)", check="positive"),
     },
     "physics": {
         "kernel": Key(str, "cubic", "-", "SPH kernel", ("cubic", "wendland_c2")),

@@ -395,6 +395,7 @@ def build(s):
                       artificial_stress=ph["artificial_stress"],
                       particle_spacing=dx, gradient_correction=ph["gradient_correction"], seed=run["seed"],
                       max_wall_s=run["max_wall_s"] if run["max_wall_s"] > 0 else np.inf,
+                      max_steps=run["max_steps"] or Physics.max_steps,
                       dt_min=1e-12 * run["end_time"], h_max=4.0 * max(float(h.max()), h_p),
                       rho_floor=RHO_FLOOR_FRACTION * float(rho.min()), gravity=g,
                       geometry="rz" if rz else "cartesian", **flags)
