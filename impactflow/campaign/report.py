@@ -30,6 +30,21 @@ def _combos(ds, dims):
     return [dict(zip(dims, vals)) for vals in itertools.product(*[ds[d].values.tolist() for d in dims])]
 
 
+def _mark_capped(ax, ds, x, sel, var="beta", state="capped"):
+    """Open red circles over the points of ``var`` (along ``x``) whose job stopped at its wall-clock cap:
+    their values are those of the time they reached, not of the end time; returns how many."""
+    st = ds["status"].sel(sel).values == state
+    if not st.any():
+        return 0
+    xs = np.asarray(ds[x].values)[st]
+    ys = np.asarray(ds[var].sel(sel).values)[st]
+    first = not getattr(ax, "_capped_in_legend", False)  # one legend entry per axes
+    ax.plot(xs, ys, "o", ms=11, mfc="none", mec="tab:red", mew=1.5,
+            label="capped at its wall-clock limit (value at the time reached)" if first else None)
+    ax._capped_in_legend = True
+    return int(st.sum())
+
+
 def make_report(source, outdir=None):
     """Write figures and report.md; returns the list of written files."""
     import matplotlib
@@ -71,12 +86,14 @@ def make_report(source, outdir=None):
             for sel in _combos(ds, [d for d in others if d not in rdims]):
                 ax.errorbar(ds["alpha0"], ds["beta"].sel({**sel, **finest}), yerr=ds["beta_error"].sel(sel),
                             fmt="o-", capsize=3, label=f"finest level, {_label(sel)}")
+                _mark_capped(ax, ds, "alpha0", {**sel, **finest})
                 if np.isfinite(ds["beta_extrapolated"].sel(sel)).any():
                     ax.plot(ds["alpha0"], ds["beta_extrapolated"].sel(sel), "s--",
                             label="extrapolated " + _label(sel))
         else:
             for sel in _combos(ds, others):
                 ax.plot(ds["alpha0"], ds["beta"].sel(sel), "o-", label=_label(sel))
+                _mark_capped(ax, ds, "alpha0", sel)
         unconverged = "beta_error" not in ds or not np.all(np.isfinite(ds["beta_order"].values))
         if unconverged:
             why = ("one resolution, no error estimate (sweep resolution.projectile_cppr for one)"
@@ -93,6 +110,7 @@ def make_report(source, outdir=None):
         fig, ax = plt.subplots(figsize=(5.5, 4))
         for sel in _combos(ds, others):
             ax.plot(ds["alpha0"], ds["ejecta_mass"].sel(sel), "o-", label=_label(sel))
+            _mark_capped(ax, ds, "alpha0", sel, "ejecta_mass")
         ax.set_xlabel("initial distention alpha_0")
         ax.set_ylabel("ejecta mass (kg)")
         ax.set_yscale("symlog", linthresh=1.0)
@@ -111,8 +129,11 @@ def make_report(source, outdir=None):
     figs.append(("cumulative ejecta mass versus velocity", save(fig, "ejecta_cumulative.png")))
     fig, ax = plt.subplots(figsize=(5.5, 4))
     for sel in _combos(ds, point_dims):
-        ax.plot(ds["time"], ds["beta_t"].sel(sel), label=_label(sel))
-    ax.set_xlabel("time (s)")
+        line = ax.plot(ds["time"], ds["beta_t"].sel(sel), label=_label(sel))[0]
+        if str(ds["status"].sel(sel).values) == "capped" and np.isfinite(float(ds["end_time"].sel(sel))):
+            ax.plot([float(ds["end_time"].sel(sel))], [float(ds["beta"].sel(sel))], "x", ms=8,
+                    color=line.get_color())  # where a capped job stopped
+    ax.set_xlabel("time (s; x: where a job stopped at its wall-clock cap)")
     ax.set_ylabel("beta(t)")
     ax.legend(fontsize=7)
     figs.append(("beta(t)", save(fig, "beta_t.png")))
@@ -146,11 +167,11 @@ def make_report(source, outdir=None):
         ax.legend(fontsize=7)
         figs.append(("error against run time", save(fig, "error_vs_walltime.png")))
     fig, ax = plt.subplots(figsize=(5.5, 2 + 0.25 * ds["status"].size))
-    codes = {"ok": 0, "failed": 1, "cancelled": 2, "pending": 3, "running": 4}
+    codes = {"ok": 0, "failed": 1, "cancelled": 2, "pending": 3, "running": 4, "capped": 5}
     flat = ds["status"].values.reshape(-1)
     labels = [_label(sel) for sel in _combos(ds, point_dims)]
     ax.barh(range(flat.size), [1] * flat.size, color=[["tab:green", "tab:red", "tab:orange", "tab:gray",
-                                                        "tab:blue"][codes.get(s, 3)] for s in flat])
+                                                        "tab:blue", "tab:purple"][codes.get(s, 3)] for s in flat])
     ax.set_yticks(range(flat.size), [f"{lab}: {s}" for lab, s in zip(labels, flat)], fontsize=7)
     ax.set_xticks([])
     ax.set_title("job status")
@@ -158,14 +179,18 @@ def make_report(source, outdir=None):
 
     lines = [f"# Campaign report: {Path(ds.attrs.get('campaign', nc)).name}", "",
              f"{ds.attrs.get('jobs', flat.size)} jobs, {ds.attrs.get('jobs_ok', '?')} ok, "
-             f"{ds.attrs.get('jobs_failed', '?')} failed.", ""]
+             f"{ds.attrs.get('jobs_failed', '?')} failed, {ds.attrs.get('jobs_capped', 0)} capped (stopped at their "
+             f"wall-clock cap: their values are those of the time they reached; `impactflow sweep FILE --continue` "
+             f"resumes them).", ""]
     for title, name in figs:
         lines += [f"## {title}", "", f"![{title}]({name})", ""]
-    lines += ["## Jobs", "", "| point | status | beta | ejecta mass (kg) | wall time (s) | reason |",
-              "|---|---|---|---|---|---|"]
+    lines += ["## Jobs", "", "| point | status | time reached (s) | beta | beta settled | ejecta mass (kg) | "
+              "wall time (s) | reason |", "|---|---|---|---|---|---|---|---|"]
     for sel, lab in zip(_combos(ds, point_dims), labels):
         pt = ds.sel(sel)
-        lines.append(f"| {lab} | {str(pt['status'].values)} | {float(pt['beta']):.4f} | "
+        settled = {1: "yes", 0: "no"}.get(int(pt["beta_settled"].fillna(-1)), "") if "beta_settled" in pt else ""
+        reached = float(pt["end_time"]) if "end_time" in pt else float("nan")
+        lines.append(f"| {lab} | {str(pt['status'].values)} | {reached:.4g} | {float(pt['beta']):.4f} | {settled} | "
                      f"{float(pt['ejecta_mass']):.4g} | {float(pt['wall_time']):.1f} | "
                      f"{str(pt['failure_reason'].values)} |")
     prov = json.loads(ds.attrs.get("provenance", "{}"))
