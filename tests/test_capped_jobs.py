@@ -162,10 +162,10 @@ def test_a_store_made_before_end_time_left_the_job_id_is_found_and_relabelled(tm
     assert json.loads((out / "campaign.json").read_text())["identity"] == camp.identity
 
 
-def test_sweeping_end_time_is_refused_before_any_compute(tmp_path):
+def test_sweeping_end_time_alone_is_refused_before_any_compute(tmp_path):
     path = write(tmp_path, "[sweep]\nend_time = [1.0e-4, 2.0e-4]\n")
     r = CliRunner().invoke(main, ["sweep", str(path), "--output", str(tmp_path / "x")])
-    assert r.exit_code == 2 and "run.end_time cannot be swept" in r.output and str(path) in r.output
+    assert r.exit_code == 2 and "differ only in run.end_time" in r.output and str(path) in r.output
     assert not (tmp_path / "x").exists()
     r = CliRunner().invoke(main, ["sweep", str(write(tmp_path, ONE_JOB, name="d.toml")), "--max-wall-s", "-1"])
     assert r.exit_code == 2 and "--max-wall-s" in r.output

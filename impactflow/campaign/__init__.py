@@ -14,13 +14,17 @@ with `impactflow.scene.load_scene`, so a bad value is reported with the
 campaign file, the dotted key and the allowed values.
 
 Job store (``DIR/jobs/<id>/``): ``job.toml`` (the resolved scene),
-``status.json`` (state: running, ok, failed, cancelled; reason; tries; a
-failure's full ``traceback``), ``log.txt`` (the run's log, and a failure's
-traceback), ``summary.nc``, ``restart.npz``.  A job's id is a hash of its
-resolved physics parameters (cosmetic keys excluded).  A job is done when
-its ``summary.nc`` exists, opens and says ``complete = 1``.  Running the
-sweep again runs only what is missing (continuing a killed job from its
-last output), and failed jobs with ``--rerun-failed``.
+``status.json`` (state: running, ok, capped, failed, cancelled; reason; tries;
+a failure's full ``traceback``; a capped job's ``t_reached`` and ``beta``),
+``log.txt`` (the run's log, and a failure's traceback), ``summary.nc``,
+``restart.npz``.  A job's id is a hash of its resolved physics parameters
+(cosmetic keys and run.end_time excluded).  A job is done when its
+``summary.nc`` exists, opens and says ``complete = 1``.  Running the sweep
+again runs only what is missing (continuing a killed job from its last
+output, and a job whose run.end_time was raised from its restart file),
+failed jobs with ``--rerun-failed``, and jobs stopped at their wall-clock
+cap (``capped``, a checkpoint: their results so far are in campaign.nc) with
+``--continue``.  campaign.nc is rewritten as each job finishes.
 
 One sweep at a time per folder: a sweep holds ``DIR/sweep.lock`` (an OS
 lock, dropped when its process dies) and writes who it is to

@@ -25,6 +25,8 @@ from .spec import (
     EXECUTION_KEYS,
     HASHED_WHEN_SET,
     IDENTITY_EXCLUDED,
+    IDENTITY_RUN_LENGTH,
+    RUN_LENGTH_KEYS,
     STATES,
     load_campaign,
 )
@@ -196,10 +198,24 @@ def campaign_reference():
             f"- left out of the id: {_key_list(COSMETIC_KEYS)};",
             f"- hashed only when set (keys added after campaigns were first stored, so that older stores "
             f"are still found): {_key_list(HASHED_WHEN_SET)};",
-            f"- left out of the campaign's identity too (raising it keeps the campaign folder): "
-            f"{_key_list(IDENTITY_EXCLUDED)}.", "",
+            f"- left out of the id because they say how long a job runs, not what it runs: "
+            f"{_key_list(RUN_LENGTH_KEYS)}: raising it in the campaign file continues every job that did not "
+            f"settle from its restart file (the restart extension of `impactflow run`), in a plain sweep;",
+            f"- left out of the campaign's identity too (changing it keeps the campaign folder): "
+            f"{_key_list(IDENTITY_EXCLUDED | IDENTITY_RUN_LENGTH)}. A folder stored before run.end_time and "
+            f"run.max_wall_s left the ids (2026-12-24) is found under its old identity and job ids, and a sweep "
+            f"relabels it.", "",
             "A job's state (`impactflow status`, `campaign.nc`'s `status`) is one of "
-            + ", ".join(f"`{s}`" for s in STATES) + ".", ""]
+            + ", ".join(f"`{s}`" for s in STATES) + ". `capped`: the job stopped at its wall-clock cap "
+            "(`run.max_wall_s`), a checkpoint and not a failure: its results up to the last output are in "
+            "`campaign.nc` (at `end_time`, the time it reached; `beta_settled` says whether beta had settled), "
+            "`impactflow status` shows the time reached, beta there and its change over the last fifth, and "
+            "`impactflow sweep FILE --continue [--max-wall-s S]` resumes it from its restart file with a new "
+            "cap (a plain sweep leaves it capped, so that a sweep of a capped campaign ends at once). The "
+            "Richardson variables (`beta_extrapolated`, `beta_error`, `beta_order`) use only the jobs that ran "
+            "to their end (`ok`), and `beta_levels_settled` counts how many of the three levels they used had "
+            "a settled beta. `campaign.nc` is rewritten as each job finishes (`sweep_state = \"running\"` "
+            "until the sweep ends), so a long campaign can be looked at while it runs.", ""]
     out += ["## The campaign package", "", "From the docstring of `impactflow.campaign`:", ""]
     out += [CAMPAIGN_DOC.strip(), ""]
     return "\n".join(out)

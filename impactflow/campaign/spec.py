@@ -65,7 +65,7 @@ CLUSTER_KEYS = {"kind": str, "queue": str, "cores": int, "processes": int, "memo
 
 CLUSTER_KINDS = ("slurm", "pbs")
 
-STATES = ("ok", "failed", "cancelled", "pending", "running")
+STATES = ("ok", "capped", "failed", "cancelled", "pending", "running")
 
 
 class CampaignError(ValueError):
@@ -226,16 +226,6 @@ def load_campaign(path, output=None):
     if len(set(names)) != len(names):
         raise CampaignError(f"{where}: a key is swept twice: {names}")
     keys = [a[1] for a in axes + zip_axes]
-    for t, k in RUN_LENGTH_KEYS:
-        if (t, k) in keys:
-            raise CampaignError(f"{where}: [sweep] {t}.{k} cannot be swept: it says how long a job runs, not what "
-                                f"it runs (beta_t in campaign.nc gives beta at every earlier output time); set it "
-                                f"in the scene, and raise it to continue the jobs")
-    if ("resolution", "target_particles") in keys and (base["resolution"]["projectile_cppr"] > 0
-                                                       or base["resolution"]["spacing"] > 0):
-        raise CampaignError(f"{where}: sweep.resolution sets resolution.target_particles, which this scene "
-                            f"ignores (it sets resolution.projectile_cppr or resolution.spacing); sweep "
-                            f"projectile_cppr instead")
     res_axes = [n for n, k in zip(names, keys) if k in (("resolution", "target_particles"),
                                                        ("resolution", "projectile_cppr"))]
     if len(res_axes) > 1:
@@ -311,6 +301,11 @@ def expand(camp, where):
             raise CampaignError(str(exc)) from None
         jid = job_id(scene)
         if jid in seen:
+            if legacy_job_id(scene) != legacy_job_id(jobs[[j.id for j in jobs].index(jid)].scene):
+                raise CampaignError(f"{where}: jobs {seen[jid]} and {label} differ only in run.end_time, which is not "
+                                    f"part of a job's id: a job runs to its end time, and campaign.nc's beta_t gives "
+                                    f"beta at every earlier output; sweep run.end_time only together with a key that "
+                                    f"changes the physics (e.g. in [sweep.zip] with projectile_cppr)")
             raise CampaignError(f"{where}: jobs {seen[jid]} and {label} have the same physics")
         seen[jid] = label
         jobs.append(Job(jid, params, scene, legacy_job_id(scene)))
