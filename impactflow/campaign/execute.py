@@ -538,7 +538,7 @@ class _NoBar:
     def __exit__(self, *exc):
         return False
 
-    def job_done(self, job_id, ok):
+    def job_done(self, job_id, ok, capped=False):
         pass
 
 
@@ -568,7 +568,7 @@ def _collect(camp, todo, futures, echo, reported, progress):
             state = "failed"
             log.warning("job %s failed: %s (traceback: %s)", job.id, reason, camp.job_dir(job) / "log.txt")
         reported.add(job.id)
-        progress.job_done(job.id, state != "failed")
+        progress.job_done(job.id, state == "ok", capped=state == "capped")
         log.debug("job %s %s after %.1f s of the sweep, try %s", job.id, state, time.perf_counter() - t0,
                   _status_record(camp.job_dir(job)).get("tries", "?"))
         echo(f"[{k}/{len(todo)}] job {job.id} {state}  "

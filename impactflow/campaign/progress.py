@@ -18,7 +18,7 @@ from .store import job_progress
 
 
 class JobsBar:
-    """A live bar over ``jobs`` [(id, job folder, end time s)]; ``job_done(id, ok)`` as each finishes.
+    """A live bar over ``jobs`` [(id, job folder, end time s)]; ``job_done(id, ok, capped)`` as each finishes.
 
     A context manager: the bar and its log-polling thread (every ``poll_s``) stop on exit, also
     after Ctrl-C, before the sweep prints its last line.
@@ -28,7 +28,7 @@ class JobsBar:
         self.jobs = list(jobs)
         self.poll_s = poll_s
         self.file = file
-        self.ok = self.failed = 0
+        self.ok = self.failed = self.capped = 0
         self.reported = set()
         self._seen = {}  # job id -> (log mtime_ns, fraction)
         self._stop = threading.Event()
@@ -43,11 +43,12 @@ class JobsBar:
         self.progress = Progress(
             TextColumn("jobs"), BarColumn(),
             TextColumn("{task.fields[done]}/{task.total:.0f}"),
-            TextColumn("[green]ok {task.fields[ok]}[/] [red]failed {task.fields[failed]}[/]"),
+            TextColumn("[green]ok {task.fields[ok]}[/] [red]failed {task.fields[failed]}[/]"
+                       "{task.fields[capped_text]}"),
             TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(),
             console=console, transient=False)
         self.progress.start()
-        self.task = self.progress.add_task("jobs", total=len(self.jobs), done=0, ok=0, failed=0)
+        self.task = self.progress.add_task("jobs", total=len(self.jobs), done=0, ok=0, failed=0, capped_text="")
         self._thread = threading.Thread(target=self._poll, name="impactflow-jobs-bar", daemon=True)
         self._thread.start()
         return self
@@ -60,10 +61,12 @@ class JobsBar:
         self.progress.stop()
         return False
 
-    def job_done(self, job_id, ok):
+    def job_done(self, job_id, ok, capped=False):
         with self._lock:
             self.reported.add(job_id)
-            if ok:
+            if capped:
+                self.capped += 1
+            elif ok:
                 self.ok += 1
             else:
                 self.failed += 1
@@ -92,7 +95,8 @@ class JobsBar:
         with self._lock:
             done = len(self.reported)
             self.progress.update(self.task, completed=done + sum(frac.values()), done=done, ok=self.ok,
-                                 failed=self.failed)
+                                 failed=self.failed,
+                                 capped_text=f" [magenta]capped {self.capped}[/]" if self.capped else "")
 
     def _poll(self):
         while not self._stop.wait(self.poll_s):
