@@ -47,6 +47,7 @@ import xarray as xr
 
 from . import __version__
 from . import diagnostics as dg
+from .engine import late_stage
 from .engine.particles import Particles
 from .engine.simulation import RunStats, Simulation, WallCapReached
 from .io import cf
@@ -279,6 +280,8 @@ def _save_restart(path, sim, rec, k_out, wall_s, scene):
         arrays["support"] = sim.support
     arrays["dt_min"] = sim.dt_min
     arrays["dt_crit"] = sim.dt_crit
+    if sim.rho_ref is not None:
+        arrays["rho_ref"] = sim.rho_ref
     for k, a in rec.state().items():
         arrays[f"rec_{k}"] = a
     meta = dict(time=sim.time, dt=sim.dt, steps=sim.stats.steps, pairs=sim.stats.pairs,
@@ -286,7 +289,8 @@ def _save_restart(path, sim, rec, k_out, wall_s, scene):
                 totals0=[rec.totals0[0], list(map(float, rec.totals0[1])), rec.totals0[2]],
                 scene=scene, have_rates=sim._have_rates,
                 absorbed_momentum=list(map(float, sim.absorbed_momentum)), absorbed_energy=sim.absorbed_energy,
-                external_momentum=list(map(float, sim.external_momentum)), external_work=sim.external_work)
+                external_momentum=list(map(float, sim.external_momentum)), external_work=sim.external_work,
+                soft_stages=sim.soft_stages)
     arrays["meta"] = np.array(json.dumps(meta))
     tmp = path.with_name(path.name + ".tmp.npz")
     np.savez(tmp, **arrays)
@@ -322,6 +326,44 @@ def _restart_scene_change(old, new, outdir):
         raise RunError(f"--restart: run.end_time = {t_new:g} s is not later than the {t_old:g} s {outdir} was "
                        f"started with; a restart may only extend a run")
     return t_old
+
+
+def _late_stage(sim, rec, physics, state, say):
+    """At an output: the next soft-EOS stage where the admissibility rule allows one (engine.late_stage),
+    logged; ``state`` remembers whether a stage is waiting for compaction to end (logged once)."""
+    start = physics.get("soft_eos_start")
+    if start is None or sim.time < start * (1.0 - 1e-12):
+        return None
+    floor = physics.get("soft_eos_sound_speed") or late_stage.DEFAULT_SOUND_SPEED
+    p = sim.p
+    below = rec.detector.below(p.x, p.v)
+    c_req, v_flow, s_speed = late_stage.required_sound_speed(p.v, sim.P, p.S, p.rho, below)
+    if sim.soft_stages:
+        c_now = sim.soft_stages[-1]["sound_speed"]
+    else:
+        c_now = float(sim.cs[below].max()) if below.any() else float(sim.cs.max())
+    c_new = late_stage.stage_speed(c_now, c_req, floor)
+    if c_new is None:
+        return None
+    if not sim.soft_stages and sim.porous:
+        onset = late_stage.crush_onset(sim.pt.alpha_0, sim.pt.crush_kind, sim.pt.crush_rows)
+        n = late_stage.compacting(p.alpha, sim.P, p.mat, onset)
+        if n:
+            if not state["waiting"]:
+                say(f"# late stage: the soft EOS waits at t = {sim.time:.6g} s: {n} porous particle(s) at or above "
+                    f"their crush pressure (distention is frozen at the first stage)")
+            state["waiting"] = True
+            return None
+    stage = sim.soften(c_new)
+    stage.update(required=c_req, flow_speed=v_flow, stress_speed=s_speed, floor=floor)
+    say(f"# late stage {len(sim.soft_stages)}: soft EOS at t = {sim.time:.6g} s, sound speed {c_now:.4g} -> "
+        f"{c_new:.4g} m/s (rule: {late_stage.FACTOR:g} x max(flow speed {v_flow:.3g} m/s, sqrt(stress/rho) "
+        f"{s_speed:.3g} m/s) = {c_req:.4g} m/s, floor {floor:g} m/s); K = "
+        + ", ".join(f"{v:.4g} Pa ({k.split(' ')[0]})" for k, v in stage["bulk_modulus"].items())
+        + f"; distention and damage frozen, deviator kept, shear moduli scaled with K; largest pressure "
+          f"jump {stage['pressure_jump_max']:.3g} Pa (of |P| <= {stage['pressure_max']:.3g} Pa); absorbing "
+          f"drag x {stage['damping_scale']:.3g}")
+    return stage
 
 
 def _key(scene, dotted):
@@ -381,6 +423,10 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
     # a restarted run records the process that continued it
     env = environment_provenance()
     if restart:
+        stages = meta.get("soft_stages", [])
+        for stage in stages:  # the material tables, drag and frozen models of every late stage so far
+            sim.soften(stage["sound_speed"], rho_ref=saved["rho_ref"])
+        sim.soft_stages = list(stages)
         sim.restore_rates({k[5:]: saved[k] for k in saved if k.startswith("rate_")})
         if "dt_table" in saved:  # restart files before the compact dt limit: one column per criterion
             sim.dt_min[...] = saved["dt_table"].min(axis=1)
@@ -463,7 +509,7 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
                      first_step_s=first_step.get("s", float("nan")), first_step_s_units="s",
                      outputs_done=k, complete=int(k == len(out_times) or settled),
                      end_reason="beta_settled" if settled else ("end_time" if k == len(out_times) else "running"),
-                     beta_tolerance=tolerance)
+                     beta_tolerance=tolerance, soft_eos_stages=sim.soft_stages)
         write_netcdf(rec.dataset(attrs), outdir / "summary.nc")
         write_netcdf(rec.crossings_dataset(p.mat, v_esc), outdir / "ejecta.nc")
         if k in snapshots:  # before the restart point: a run stopped in between writes this one again
@@ -484,6 +530,7 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
     if not restart:
         write(0)
     capped = None
+    late = {"waiting": False}
     try:
         k_stop = len(out_times) if stop_after is None else min(len(out_times), k_start + stop_after)
         for k in range(k_start, k_stop):
@@ -494,6 +541,8 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
                 break
             vals = rec.record(sim)
             settled = dg.beta_settled(rec.beta_then, vals["beta_change_last_fifth"], tolerance)
+            if not settled:
+                _late_stage(sim, rec, scene["physics"], late, say)
             wall = write(k + 1, settled)
             say(f"output {k + 1}/{len(out_times)} t = {sim.time:.4e} s step {sim.stats.steps} "
                 f"beta = {vals['beta']:.4f} ejecta = {vals['ejecta_mass']:.4g} kg "

@@ -140,10 +140,15 @@ def test_a_local_sweeps_default_limit_is_shared_by_its_workers(tmp_path, monkeyp
 def test_max_memory_gb_changes_no_job_id_nor_campaign_identity(tmp_path):
     # job ids and the campaign identity of these campaigns as the code gave them before the key existed
     camp = load_campaign(write(tmp_path, "[sweep]\nalpha0 = [1.0, 1.5]\n"))
-    assert [j.id for j in camp.jobs] == ["3eccace0f37f", "531c7e1ceb57"] and camp.identity == "4cbd47f11eb74a2d"
+    # (legacy_id, legacy_identity: before run.end_time left them on 2026-12-24; a sweep relabels such a store)
+    assert [j.legacy_id for j in camp.jobs] == ["3eccace0f37f", "531c7e1ceb57"]
+    assert camp.legacy_identity == "4cbd47f11eb74a2d"
+    assert [j.id for j in camp.jobs] == ["8e144887d699", "ac4abcd61c89"] and camp.identity == "b69657c76c42429a"
     qs = load_campaign(ROOT / "campaigns" / "quickstart_3d.toml")  # the 3-D quickstart of before
-    assert [j.id for j in qs.jobs] == ["54b50a267d85", "df5b0283f79e", "20013b9eabe9", "d05f6a969518",
-                                       "6792c1145d08", "05a121bd401c"] and qs.identity == "7b9fbf63ed87226c"
+    assert [j.legacy_id for j in qs.jobs] == ["54b50a267d85", "df5b0283f79e", "20013b9eabe9", "d05f6a969518",
+                                              "6792c1145d08", "05a121bd401c"] and qs.legacy_identity == "7b9fbf63ed87226c"
+    assert [j.id for j in qs.jobs] == ["4fe8d36b128d", "26ce6d6bdc5e", "55e5dcbc9d3c", "23319f6aa630",
+                                       "58205b256d2a", "f58612b718c2"] and qs.identity == "05ac0dba5d649be9"
     assert "max_memory_gb" not in camp.jobs[0].scene["resolution"]  # unset: not in the resolved scene
     # set in the campaign file: the same jobs, the same folder
     raised = load_campaign(write(tmp_path, "[sweep]\nalpha0 = [1.0, 1.5]\n",

@@ -120,7 +120,7 @@ def test_restart_refuses_any_other_change(scene_file, uninterrupted, tmp_path):
     import shutil
     out = tmp_path / "run"
     shutil.copytree(uninterrupted, out)
-    with pytest.raises(RunError, match=r"run\.escape_velocity \(5\.0 -> 6\.0\).*run\.end_time only"):
+    with pytest.raises(RunError, match=r"run\.escape_velocity \(5\.0 -> 6\.0\).*run\.end_time \(to a later time\) and run\.max_wall_s only"):
         run_scene(load_scene(scene_file, ["run.escape_velocity=6.0", "run.end_time=2e-4"]), out, restart=True)
     with pytest.raises(RunError, match=r"run\.snapshot_every"):
         run_scene(load_scene(scene_file, ["run.snapshot_every=1"]), out, restart=True)

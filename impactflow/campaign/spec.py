@@ -41,13 +41,14 @@ HASHED_WHEN_SET = {("target", k) for k in ("strength_model", "intact_cohesion", 
                                                                                          ("physics", "conductivity"),
                                                                                          ("projectile", "alpha0"),
                                                                                          ("run", "beta_tolerance")} | {
-    ("physics", k) for k in ("av_switch", "av_alpha_min", "av_switch_solids", "balsara")}
+    ("physics", k) for k in ("av_switch", "av_alpha_min", "av_switch_solids", "balsara", "soft_eos_start",
+                             "soft_eos_sound_speed")}
 
 #: keys added after campaign identities were first stored: left out of the identity while unset, so
 #: that a campaign folder made before them is still this campaign's (the keys above joined the
 #: identity as None when they were added, and stay in it)
 IDENTITY_WHEN_SET = {("physics", k) for k in ("conductivity", "av_switch", "av_alpha_min", "av_switch_solids",
-                                               "balsara")} | {
+                                               "balsara", "soft_eos_start", "soft_eos_sound_speed")} | {
     ("projectile", "alpha0"), ("run", "beta_tolerance"), ("run", "max_steps")}
 
 

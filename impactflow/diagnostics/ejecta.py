@@ -103,6 +103,10 @@ class EjectaDetector:
         dist = np.sqrt(np.sum(r * r, axis=1))
         return dist - self.radius, np.sum(r * v, axis=1) / np.maximum(dist, 1e-300)
 
+    def below(self, x, v):
+        """Boolean mask of the particles below the detection surface now (positions x m, velocities v m/s)."""
+        return self._level(x, v)[0] < self.height
+
     def update(self, x, v, m, t):
         """Mark particles below the surface; record the first outward crossings. Returns how many crossed."""
         level, vout = self._level(x, v)

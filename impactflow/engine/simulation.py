@@ -11,6 +11,7 @@ particle of every step are recorded.
 Python decides which kernels a scene needs (`Physics`); every kernel it
 calls is a jitted loop over arrays.
 """
+import math
 import time
 from dataclasses import dataclass, field
 from typing import Optional
@@ -270,6 +271,12 @@ class Simulation:
         self.rates = {"v": np.zeros((n, d)), "rho": np.zeros(n), "e": np.zeros(n), "h": np.zeros(n)}
         self.x_rate = None
         self.neighbours = NeighbourSearch()
+        # the late stage (engine.late_stage): reference densities of the soft EOS (kg/m^3, None before
+        # the first stage), its stages, and the models it freezes
+        self.rho_ref = None
+        self.soft_stages = []
+        self.porosity_frozen = False
+        self.damage_frozen = False
         self.f_porous = None
         self.porous = bool(physics.porosity) and any(getattr(m, "has_porosity", False) for m in self.mt.materials)
         if not physics.porosity and any(getattr(m, "has_porosity", False) for m in self.mt.materials):
@@ -437,11 +444,16 @@ class Simulation:
         p.flaw_start, p.flaw_eps = flaw_start, flaw_eps
 
     # ------------------------------------------------------------------ pieces
+    def _update_eos(self, p, P, cs):
+        """P (Pa) and cs (m/s) of state p from the material table (and, after a late stage, the
+        reference densities of its soft EOS)."""
+        stepping.update_eos(p.mat, self.mt.eos_kind, self.mt.eos_params, self.mt.tension_rho_min,
+                            p.rho, p.e, p.alpha, p.D13, P, cs, self.rho_ref)
+
     def _eos(self, p):
         P = np.empty(p.n)
         cs = np.empty(p.n)
-        stepping.update_eos(p.mat, self.mt.eos_kind, self.mt.eos_params, self.mt.tension_rho_min,
-                            p.rho, p.e, p.alpha, p.D13, P, cs)
+        self._update_eos(p, P, cs)
         return P, cs
 
     def _conduction_state(self, p):
@@ -470,8 +482,7 @@ class Simulation:
             if self.summation and not ph.grad_h:
                 summation_density(self.dim, self.kernel, p.x, p.m, p.h, self.box, nbr_start, nbr_idx, p.rho,
                                   self.neighbours.order)
-            stepping.update_eos(p.mat, self.mt.eos_kind, self.mt.eos_params, self.mt.tension_rho_min,
-                                p.rho, p.e, p.alpha, p.D13, self.P, self.cs)
+            self._update_eos(p, self.P, self.cs)
             if ph.strength:
                 if self._scale_varies:
                     momentum_stress_scale(p.D13, p.alpha, self.stress_scale, p.mat, self.mt.damage_relieves_stress)
@@ -517,7 +528,7 @@ class Simulation:
         stepping.hydro_timesteps(self.dim, p.h, self.cs, self.mu_max, r["v"], p.e, r["e"], p.rho,
                                  r["rho"], ph.av_alpha, ph.av_beta, ph.courant, self.e_floor,
                                  p.driven, self.dt_min, self.dt_crit, self.rho_floor)
-        if self.porous:
+        if self.porous and not self.porosity_frozen:
             pt = self.pt
             distention_rates(p.mat, pt.evolution, pt.alpha_0, pt.crush_kind, pt.crush_rows, pt.tab_start,
                              pt.rho_grid, pt.alpha_grid, pt.dalpha_grid, self.mt.eos_kind, self.mt.eos_params,
@@ -530,6 +541,8 @@ class Simulation:
                         self.gradv, r["S"], self.f_porous, p.D13, p.n_active, p.flaw_start,
                         p.flaw_eps, r.get("D13"), p.alpha, r.get("alpha"), alpha_0,
                         ph.courant, self.dt_min, self.dt_crit)
+            if self.damage_frozen and "D13" in r:  # the late stage: no new damage (engine.late_stage)
+                r["D13"][:] = 0.0
         phase["particle_kernels"] += time.perf_counter() - t2
         return n_pairs
 
@@ -546,8 +559,7 @@ class Simulation:
         if self.summation:
             summation_density(2, self.kernel, ax.x, ax.mu, ax.h, self.box, nbr_start, nbr_idx, ax.rho, order)
             p.rho[:] = ax.rho[:n]
-        stepping.update_eos(p.mat, self.mt.eos_kind, self.mt.eos_params, self.mt.tension_rho_min,
-                            p.rho, p.e, p.alpha, p.D13, self.P, self.cs)
+        self._update_eos(p, self.P, self.cs)
         scale = None
         if ph.strength:
             if self._scale_varies:
@@ -702,7 +714,7 @@ class Simulation:
             reflect_at_axis(p.x, p.v)
         if p.driven is not None:
             stepping.hold_driven(p.driven, self.v_drive, p.v, self.rates["v"])
-        if self.porous:
+        if self.porous and not self.porosity_frozen:
             pt = self.pt
             project_distention(p.mat, pt.evolution, pt.alpha_0, pt.crush_kind, pt.crush_rows, pt.tab_start,
                                pt.rho_grid, pt.alpha_grid, self.mt.eos_kind, self.mt.eos_params, p.rho, p.e,
@@ -754,8 +766,7 @@ class Simulation:
             self._gradh_density(p)
         elif self.summation:
             self._summation_density(p)
-        stepping.update_eos(p.mat, self.mt.eos_kind, self.mt.eos_params, self.mt.tension_rho_min,
-                            p.rho, p.e, p.alpha, p.D13, self.P, self.cs)
+        self._update_eos(p, self.P, self.cs)
 
     def set_summation_density(self):
         """Replace rho by the SPH summation density of the current positions (with grad-h: h and
@@ -781,6 +792,55 @@ class Simulation:
                           self.neighbours.order)
 
     # ------------------------------------------------------------------ diagnostics
+    def soften(self, sound_speed, rho_ref=None):
+        """A late stage (engine.late_stage): every material becomes linear, P_s = c^2 (rho_s - rho_ref)
+        for c = ``sound_speed`` (m/s), bulk modulus K = rho0 c^2 (rho0 the material's matrix density), the
+        shear modulus scaled with K, S kept, distention and damage frozen, the absorbing layer's drag scaled
+        with the wave speed.  rho_ref (kg/m^3 per particle): computed so that P is continuous (None),
+        or given (a restart).  Returns the stage's record (dict, SI)."""
+        from . import late_stage
+        p, mt = self.p, self.mt
+        if np.any(mt.eos_kind == eos_mod.EOS_IDEAL_GAS):
+            raise ValueError("the late stage's soft EOS needs a solid EOS with a reference density (not the ideal gas)")
+        self.refresh()  # P of the present state, from the present EOS
+        P_before = self.P.copy()
+        c_before = float(self.cs.max()) if p.n else 0.0
+        K_new = mt.eos_params[:, 0] * float(sound_speed) ** 2  # rho0 is slot 0 of Tillotson and Murnaghan rows
+        K_old = np.where(mt.K > 0.0, mt.K, K_new)
+        if rho_ref is None:
+            rho_ref = np.empty(p.n)
+            c2 = np.full(len(mt.materials), float(sound_speed) ** 2)
+            late_stage.soft_reference_density(p.mat, c2, p.rho, p.alpha, self.P, p.D13, rho_ref)
+        # the absorbing layer's wave speed scales as sqrt(K) (the Poisson ratio is kept)
+        k_layer = int(p.mat[int(np.argmax(self.damping))]) if self.damping is not None else 0
+        wave_ratio = (math.sqrt(float(K_new[k_layer] / K_old[k_layer])) if mt.K[k_layer] > 0.0
+                      else float(sound_speed) / max(c_before, 1e-300))
+        for k in range(len(mt.materials)):
+            rho0 = mt.eos_params[k, 0]
+            mt.eos_kind[k] = eos_mod.EOS_MURNAGHAN
+            mt.eos_params[k, :] = 0.0
+            mt.eos_params[k, 0], mt.eos_params[k, 1], mt.eos_params[k, 2] = rho0, K_new[k], 1.0
+            if mt.K[k] > 0.0:
+                mt.mu[k] *= K_new[k] / mt.K[k]
+                mt.K[k] = K_new[k]
+        self.rho_ref = np.ascontiguousarray(rho_ref, np.float64)
+        self.porosity_frozen = self.porous
+        if self.porous:
+            self.rates["alpha"][:] = 0.0
+        self.damage_frozen = "D13" in self.rates
+        if self.damping is not None:
+            self.damping *= min(1.0, wave_ratio)
+            self.dt_damping = DAMPING_DT_FRACTION / float(self.damping.max())
+        self.refresh()
+        jump = float(np.max(np.abs(self.P - P_before))) if p.n else 0.0
+        self._have_rates = False
+        rec = dict(time=self.time, sound_speed=float(sound_speed), sound_speed_before=c_before,
+                   bulk_modulus={m.name: float(K_new[k]) for k, m in enumerate(mt.materials)},
+                   pressure_jump_max=jump, pressure_max=float(np.max(np.abs(P_before))) if p.n else 0.0,
+                   damping_scale=min(1.0, wave_ratio))
+        self.soft_stages.append(rec)
+        return rec
+
     def totals(self):
         """(mass kg, momentum kg m/s, energy J) of the particles."""
         mass, mom, energy = stepping.conserved_totals(self.p.m, self.p.v, self.p.e)

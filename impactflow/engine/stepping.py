@@ -27,8 +27,12 @@ TENSION_DENSITY_LIMIT = 0.8
 
 
 @njit(cache=True, parallel=True)
-def update_eos(mat, eos_kind, eos_params, tension_rho_min, rho, e, alpha, D13, P, cs):
+def update_eos(mat, eos_kind, eos_params, tension_rho_min, rho, e, alpha, D13, P, cs, rho_ref=None):
     """P and cs from the material's EOS for every particle.
+
+    ``rho_ref`` (kg/m^3 per particle, the late stage's soft EOS: engine.late_stage): a material whose
+    row is Murnaghan is then linear about each particle's reference (matrix) density,
+    P_s = c^2 (rho_s - rho_ref) with c^2 = K0/rho0 of the row, cs = c.
 
     Porous particles (``alpha`` given) use P = P_s(alpha rho, e)/alpha (eq 3.3)
     with the matrix sound speed.  No material carries tension where its (matrix)
@@ -40,14 +44,14 @@ def update_eos(mat, eos_kind, eos_params, tension_rho_min, rho, e, alpha, D13, P
     n = rho.shape[0]
     for i in prange(n):
         k = mat[i]
-        if alpha is not None:
-            a = alpha[i]
-            rho_s = a * rho[i]
-            p, c = eos_mod.pressure_soundspeed(eos_kind[k], eos_params[k], rho_s, e[i])
-            p = p / a
+        a = 1.0 if alpha is None else alpha[i]
+        rho_s = a * rho[i]
+        if rho_ref is not None and eos_kind[k] == eos_mod.EOS_MURNAGHAN:
+            p, c = eos_mod.linear_about(eos_params[k][1] / eos_params[k][0], rho_s, rho_ref[i])
         else:
-            rho_s = rho[i]
             p, c = eos_mod.pressure_soundspeed(eos_kind[k], eos_params[k], rho_s, e[i])
+        if alpha is not None:
+            p = p / a
         if p < 0.0 and rho_s < tension_rho_min[k]:
             p = 0.0
         if D13 is not None:

@@ -254,9 +254,52 @@ def _validate_semantics(where, s, base_dir):
     # material error is raised before compute
     from .setup import scene_materials
     try:
-        scene_materials(s)
+        target, projectile = scene_materials(s)
     except (mats.MaterialError, ValueError) as exc:
         raise SceneError(f"{where}: target: {exc}") from None
+    _check_soft_eos(where, s, target, projectile)
+
+
+def _check_soft_eos(where, s, target, projectile):
+    """The late stage's soft EOS (engine.late_stage): after the impact, a solid EOS for every material,
+    and a lowest sound speed that the admissibility rule allows for the target's strength at zero
+    pressure, c >= 10 sqrt(Y(0)/rho) (rho its bulk density).  The projectile is left to the run-time
+    rule (its actual stresses): melted and hot late in the run, its cold yield strength says nothing."""
+    from ..engine.late_stage import DEFAULT_SOUND_SPEED, FACTOR
+    ph, pr = s["physics"], s["projectile"]
+    start, c = ph["soft_eos_start"], ph["soft_eos_sound_speed"]
+    if start is None:
+        if c is not None:
+            raise SceneError(f"{where}: physics.soft_eos_sound_speed = {c:g} m/s is given without "
+                             f"physics.soft_eos_start (the time from which the soft EOS may start)")
+        return
+    c = DEFAULT_SOUND_SPEED if c is None else c
+    for table, mat in (("target", target), ("projectile", projectile)):
+        if mat.eos not in ("tillotson", "murnaghan"):
+            raise SceneError(f"{where}: physics.soft_eos_start: the soft EOS replaces a solid EOS with a reference "
+                             f"density (tillotson, murnaghan); {table}.material {mat.name!r} has {mat.eos!r}")
+    if pr["start_height"] is not None:
+        from .. import materials as mats
+        r_p = _projectile_radius(pr, mats) / (pr["alpha0"] or 1.0) ** (1 / 3)
+        t_contact = max(0.0, (pr["start_height"] - r_p) / (pr["velocity"] * math.sin(math.radians(pr["angle"]))))
+    else:
+        t_contact = 0.0
+    if not start > t_contact:
+        raise SceneError(f"{where}: physics.soft_eos_start = {start:g} s is not after the impact (contact at "
+                         f"t = {t_contact:.4g} s): the soft EOS is for the late stage, after the shock has decayed")
+    y0 = 0.0
+    if getattr(target, "has_strength", False):
+        if getattr(target, "strength_model", "von_mises") == "collins":
+            y0 = max(float(target.intact_cohesion), float(target.cohesion))
+        else:
+            y0 = float(target.yield_stress)
+    alpha0 = s["target"]["alpha0"] or 1.0
+    c_min = FACTOR * math.sqrt(y0 / (target.rho0 / alpha0))
+    if c < c_min:
+        raise SceneError(f"{where}: physics.soft_eos_sound_speed = {c:g} m/s is too low for the target: the soft EOS "
+                         f"needs c >= {FACTOR:g} x sqrt(Y/rho) = {c_min:.4g} m/s (Y = {y0:.4g} Pa, its strength at "
+                         f"zero pressure, rho = {target.rho0 / alpha0:.4g} kg/m^3), so that elastic strains stay "
+                         f"below 1 %")
 
 
 def _check_strength_model(where, t):

@@ -169,6 +169,15 @@ SCHEMA = {
         "artificial_stress": Key(float, 0.0, "-", "Monaghan artificial stress epsilon (0: off)", check="nonnegative"),
         "gradient_correction": Key(bool, False, "-", "Randles-Libersky correction of the velocity gradient"),
         "fracture": Key(bool, True, "-", "false: no Grady-Kipp fracture even for materials with Weibull flaws"),
+        "soft_eos_start": Key(float, None, "s", "the late stage's soft equation of state (engine/late_stage.py, "
+                              "docs/physics.md): from this time on, at each output where the admissibility rule allows "
+                              "(sound speed >= 10 x the flow speed and sqrt(stress/rho) below the ejecta surface, no "
+                              "porous particle at its crush pressure), every material becomes linear with a lower "
+                              "sound speed, in stages (each at least 2x lower); distention and damage are frozen, the "
+                              "deviator is kept; unset: off (the default)", check="positive"),
+        "soft_eos_sound_speed": Key(float, None, "m/s", "the lowest sound speed of any soft-EOS stage (default 100 m/s); "
+                                    "at least 10 x sqrt(Y/rho0) of the target's strength at zero pressure",
+                                    check="positive"),
     },
 }
 

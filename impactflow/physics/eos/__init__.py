@@ -80,6 +80,7 @@ from .layout import (  # noqa: F401
     LAYOUT,
     N_EOS_PARAMS,
 )
+from .murnaghan import linear_about  # noqa: F401  (the late stage's soft EOS, engine.late_stage)
 
 #: the jitted (P, dP/drho, dP/de) kernel of each registered EOS, by name
 _MODEL_MODULES = (ideal_gas, tillotson, murnaghan)

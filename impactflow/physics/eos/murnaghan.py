@@ -27,3 +27,11 @@ def murnaghan_derivatives(p, rho, e):
 
 
 derivatives = murnaghan_derivatives
+
+
+@njit(cache=True)
+def linear_about(c2, rho, rho_ref):
+    """The late stage's soft linear EOS about a reference density (engine.late_stage):
+    P = c^2 (rho - rho_ref) [Pa], cs = c [m/s] (c2 = c^2 m^2/s^2; rho and rho_ref kg/m^3).  rho_ref is
+    per particle, so that P is continuous at the switch; the sound speed is c for every density."""
+    return c2 * (rho - rho_ref), c2 ** 0.5
