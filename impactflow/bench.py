@@ -160,12 +160,15 @@ def run_case_subprocess(physics, n, neighbours, steps, threads):
     return json.loads(line[6:])
 
 
-def run_ceiling(path=None):
-    """(pairs_per_s, force_pairs_per_s) of the machine's bare numba pair loop (shared/bench)."""
+def run_ceiling(path=None, threads=None):
+    """(pairs_per_s, force_pairs_per_s) of the machine's bare numba pair loop (shared/bench), on
+    `threads` threads (None: numba's default); NaN when the script is not there."""
     path = Path(path or os.environ.get("IMPACTFLOW_CEILING", CEILING_SCRIPT))
     if not path.is_file():
         return math.nan, math.nan
-    out = subprocess.run([sys.executable, str(path), "--quick"], capture_output=True, text=True, timeout=3600)
+    env = dict(os.environ) if threads is None else dict(os.environ, NUMBA_NUM_THREADS=str(threads))
+    out = subprocess.run([sys.executable, str(path), "--quick"], capture_output=True, text=True, timeout=3600,
+                         env=env)
     pps = re.search(r"^pairs_per_s=([0-9.eE+-]+)", out.stdout, re.M)
     force = re.search(r"^force_pairs_per_s=([0-9.eE+-]+)", out.stdout, re.M)
     return (float(pps.group(1)) if pps else math.nan, float(force.group(1)) if force else math.nan)
@@ -298,3 +301,74 @@ def run_campaign_bench(workers=2, particles=2000, end_time=0.004, echo=print):
     return (f"campaign jobs={len(jobsw)} workers={workers} wall_1_s={t1:.4g} wall_{workers}_s={tw:.4g} "
             f"efficiency={eff:.3f} job_efficiency={eff_jobs:.3f} "
             f"first_step_max_s={max(j['first'] for j in jobsw):.3g} first_step_median_s={float(np.median([j['first'] for j in jobsw])):.3g}")
+
+
+#: steps taken (untimed) before `bench --scene` times any: kernel compilation or cache loading, and
+#: the first buffer growth of the neighbour lists
+SCENE_WARMUP_STEPS = 20
+
+
+def run_scene_bench(scene_file, overrides=(), steps=200, echo=print, ceiling=True):
+    """Time `steps` steps of a real impact scene (the run's set-up: particles, absorbing layer, the
+    boundary's gravity support), after SCENE_WARMUP_STEPS untimed ones.
+
+    Prints the per-step split (engine.simulation.PHASES), the time-step limiter of the timed steps
+    (criterion, material, particle group: impactflow.run.StepCost), and the pair interactions per second
+    against this machine's 1-thread force-loop ceiling (shared/bench/pair_ceiling.py --quick, run in
+    its own process with NUMBA_NUM_THREADS=1; NaN without it or with ceiling=False). Returns the last
+    line:
+
+      bench scene=FILE particles=N steps=K step_ms=.. search_ms=.. pairloop_ms=.. kernels_ms=..
+      integrate_ms=.. pairs_per_step=.. pairs_per_s=.. ceiling_force_pairs_per_s_1thread=..
+      ceiling_fraction=.. dt_s=.. limiter=CRITERION:MATERIAL:GROUP threads=T
+    """
+    from .engine.simulation import Simulation
+    from .run import StepCost
+    from .scene import load_scene
+    from .scene.setup import build
+    scene = load_scene(scene_file, overrides)
+    setup = build(scene)
+    sim = Simulation(setup.particles, setup.materials, setup.physics, damping=setup.damping, h_cap=setup.h_cap)
+    if setup.support_mask is not None:
+        sim.support_boundary(setup.support_mask)
+    t0 = time.perf_counter()
+    for _ in range(SCENE_WARMUP_STEPS):
+        sim.step()
+    warm_s = time.perf_counter() - t0
+    cost = StepCost(setup)
+    cost.start(sim)
+    pairs0 = sim.stats.pairs
+    walls = np.empty(steps)
+    for k in range(steps):
+        t0 = time.perf_counter()
+        rec = sim.step()
+        walls[k] = time.perf_counter() - t0
+        cost.on_step(sim, rec)
+    vals = cost.interval(sim)
+    per_step = float(np.median(walls))
+    mean_step = float(np.mean(walls))
+    pairs_step = (sim.stats.pairs - pairs0) / steps
+    pps = pairs_step / per_step
+    ceil = run_ceiling(threads=1)[1] if ceiling else math.nan
+    split = {k: vals[f"wall_{k}"] for k in PHASE_FIELDS}
+    echo(f"# scene {scene_file}: {sim.p.n} particles, {SCENE_WARMUP_STEPS} warm-up steps {warm_s:.2f} s "
+         f"(compile or cache load), {steps} timed steps to t = {sim.time:.4g} s, threads {_threads()}")
+    echo(f"# wall per step {1e3 * per_step:.3f} ms (median; mean {1e3 * mean_step:.3f} ms, min "
+         f"{1e3 * float(walls.min()):.3f} ms); per step (mean): "
+         + ", ".join(f"{k} {1e3 * v:.3f} ms ({100 * v / mean_step:.0f} %)" for k, v in split.items())
+         + f", other {1e3 * (mean_step - sum(split.values())):.3f} ms")
+    pps_loops = pairs_step / split["pair_loops"] if split["pair_loops"] > 0 else math.nan
+    echo(f"# {pairs_step:.4g} pairs per step (RZ: mirror images included), {pps:.4g} pairs/s of the whole step; "
+         f"1-thread force-loop ceiling {ceil:.4g} pairs/s: {pps / ceil:.3f} of it (the pair loops alone: "
+         f"{pps_loops:.4g} pairs/s, {pps_loops / ceil:.3f})")
+    echo(cost.line("(timed steps)", vals).replace("# cost output (timed steps)", "# timed steps"))
+    lim = "none"
+    if vals["dt_limiter"] >= 0:
+        from .run import LIMITER_CRITERIA, LIMITER_GROUPS
+        lim = (f"{LIMITER_CRITERIA[vals['dt_limiter']]}:{cost.names[vals['dt_limiter_material']]}:"
+               f"{LIMITER_GROUPS[vals['dt_limiter_group']]}")
+    return (f"bench scene={scene_file} particles={sim.p.n} steps={steps} step_ms={1e3 * per_step:.4g} "
+            + " ".join(f"{PHASE_FIELDS[k]}={1e3 * v:.4g}" for k, v in split.items())
+            + f" pairs_per_step={pairs_step:.4g} pairs_per_s={pps:.4g} ceiling_force_pairs_per_s_1thread={ceil:.4g} "
+            f"ceiling_fraction={pps / ceil:.4g} dt_s={sim.dt:.4g} dt_mean_s={vals['dt_mean']:.4g} "
+            f"limiter={lim} limiter_fraction={vals['dt_limiter_fraction']:.3f} threads={_threads()}")

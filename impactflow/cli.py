@@ -190,10 +190,35 @@ def materials(name):
 @click.option("--campaign", "campaign_workers", type=int, default=None, metavar="WORKERS",
               help="Instead: a 16-job campaign end to end on 1 and on WORKERS dask workers "
                    "(parallel efficiency, first-step times); prints one 'campaign ...' line.")
-def bench(physics, particles, neighbours, steps, geometry, campaign_workers):
+@click.option("--scene", "scene_file", default=None, metavar="FILE",
+              help="Instead: time --steps steps (default 200) of this impact scene (TOML) after a warm-up: "
+                   "ms/step, its split, the dt limiter, pairs/s against the 1-thread pair-loop ceiling.")
+@click.option("--set", "overrides", multiple=True, metavar="TABLE.KEY=VALUE",
+              help="With --scene: override a scene key (repeatable), as `impactflow run --set`.")
+def bench(physics, particles, neighbours, steps, geometry, campaign_workers, scene_file, overrides):
     """Benchmark the engine (3-D, or --geometry plane | rz); with no option, the 3-D suite (hydro, solid, porous x N = 1e4, 1e5, 1e6,
     1 and 2 threads, the machine's pair-loop ceiling). Prints one 'bench ...' line per case."""
-    from .bench import run_bench, run_campaign_bench, run_suite
+    from .bench import run_bench, run_campaign_bench, run_scene_bench, run_suite
+    if scene_file is not None:
+        others = [o for o, v in (("--physics", physics), ("--particles", particles), ("--neighbours", neighbours),
+                                 ("--geometry", geometry), ("--campaign", campaign_workers)) if v is not None]
+        if others:
+            raise UsageFailure(f"--scene times a scene's own particles: it takes --steps and --set only "
+                               f"(got {', '.join(others)})")
+        from pathlib import Path
+        if not Path(scene_file).is_file():
+            raise UsageFailure(f"--scene: scene file {scene_file} not found")
+        steps = 200 if steps is None else steps
+        if steps <= 0:
+            raise UsageFailure(f"--steps must be a positive number of timed steps (got {steps})")
+        try:
+            line = run_scene_bench(scene_file, overrides, steps, echo=_info)
+        except _user_errors() as exc:
+            raise UsageFailure(str(exc)) from None
+        click.echo(line)
+        return
+    if overrides:
+        raise UsageFailure("--set overrides the keys of a --scene; give --scene FILE")
     if campaign_workers is not None:
         if campaign_workers < 2:
             raise UsageFailure(f"--campaign takes the number of workers to compare with 1, at least 2 "

@@ -48,14 +48,15 @@ import xarray as xr
 from . import __version__
 from . import diagnostics as dg
 from .engine.particles import Particles
-from .engine.simulation import RunStats, Simulation
+from .engine.simulation import PHASES, RunStats, Simulation
+from .engine.stepping import CRITERIA
 from .io import cf
 from .io.particles import IMPACT_MATERIALS, axis_names, clean_attrs, particles_dataset, write_netcdf
 from .io.provenance import git_state
 from .io.provenance import provenance as environment_provenance
 from .io.vtk import update_pvd, write_vtu
 from .scene import SCHEMA
-from .scene.setup import PROJECTILE, TARGET, build
+from .scene.setup import H_CAP_FACTOR, PROJECTILE, TARGET, build
 
 SUMMARY_VARIABLES = {
     "beta": ("1", "momentum transfer efficiency 1 + p_ej,z / p_proj,n from the ejecta that crossed the "
@@ -80,6 +81,148 @@ SUMMARY_VARIABLES = {
                             "over |p_0|)"),
     "energy_error": ("1", "relative error of the total (kinetic + internal) energy, absorbed energy included, the work of gravity subtracted"),
 }
+
+
+#: what a time step's limiter is reported by: its criterion (engine.stepping.CRITERIA, and the absorbing
+#: layer's drag), and the limiting particle's group.  Groups: the projectile; the target within the fine
+#: zone (the whole target when the resolution is uniform); the target outside it (graded zone); the absorbing
+#: layer; any particle above the ejecta detection surface (an ejectum; checked first)
+LIMITER_CRITERIA = CRITERIA + ("damping",)
+LIMITER_GROUPS = ("projectile", "target_fine", "target_graded", "absorbing_layer", "above_ejecta_surface")
+_GROUP_PROJECTILE, _GROUP_FINE, _GROUP_GRADED, _GROUP_LAYER, _GROUP_EJECTUM = range(len(LIMITER_GROUPS))
+#: the per-output cost variables of summary.nc (over the steps since the previous output): units, long name.
+#: The dt_limiter* flags name the (criterion, material, group) that limited most of those steps (steps cut
+#: short to land on an output time are not counted); -1 where no step was taken (the initial state)
+COST_VARIABLES = {
+    "interval_steps": ("1", "time steps taken since the previous output"),
+    "dt_mean": ("s", "mean time step since the previous output"),
+    "dt_smallest": ("s", "smallest time step since the previous output (steps cut short for an output excluded)"),
+    "dt_limiter": ("1", "time-step criterion that limited most steps since the previous output"),
+    "dt_limiter_material": ("1", "material (0 target, 1 projectile) of the particle that limited most steps "
+                                 "since the previous output, with dt_limiter"),
+    "dt_limiter_group": ("1", "particle group of the particle that limited most steps since the previous "
+                              "output, with dt_limiter"),
+    "dt_limiter_fraction": ("1", "fraction of the steps since the previous output limited by this "
+                                 "(dt_limiter, dt_limiter_material, dt_limiter_group)"),
+    "wall_per_step": ("s", "wall time per step since the previous output (whole loop: phases, diagnostics, "
+                           "progress)"),
+    "wall_neighbours": ("s", "wall time per step in the neighbour search (RZ: with the axis mirror images)"),
+    "wall_pair_loops": ("s", "wall time per step in the pair loops (and the RZ hoop terms)"),
+    "wall_particle_kernels": ("s", "wall time per step in the per-particle kernels (EOS, strength, damage, "
+                                   "porosity, dt criteria)"),
+    "wall_integration": ("s", "wall time per step in the integration (updates, clamps, finiteness check)"),
+}
+_COST_FLAGS = {"dt_limiter": LIMITER_CRITERIA, "dt_limiter_material": IMPACT_MATERIALS,
+               "dt_limiter_group": LIMITER_GROUPS}
+#: summary.nc variables that measure wall time: they differ between otherwise identical runs
+WALL_VARIABLES = ("wall_per_step",) + tuple(f"wall_{k}" for k in PHASES)
+
+
+class StepCost:
+    """What sets the cost of a run between two outputs: the limiter (criterion, material, particle
+    group) of every step and the wall time per step by engine phase (RunStats.phase_s).
+
+    ``on_step`` costs a few microseconds (a step of a 1 226-particle scene takes about 2 ms).
+    """
+
+    def __init__(self, setup):
+        p = setup.particles
+        self.mat = np.asarray(p.mat)
+        # the library names ('basalt_rubble', 'aluminium'), without the parameters a material's name appends
+        self.names = [str(getattr(m, "name", k)).split("(")[0].strip() or str(k) for k, m in enumerate(setup.materials)]
+        group = np.where(self.mat == PROJECTILE, _GROUP_PROJECTILE, _GROUP_FINE).astype(np.int8)
+        target = self.mat == TARGET
+        if setup.graded and setup.h_cap is not None and np.any(target):
+            h0 = setup.h_cap / H_CAP_FACTOR  # the initial h (m), hdx x the local spacing
+            group[target & (h0 > 1.001 * float(h0[target].min()))] = _GROUP_GRADED
+        if setup.damping is not None:
+            group[setup.damping > 0.0] = _GROUP_LAYER
+        self.group0 = group
+        self.height, self.shape = setup.ejecta_height, setup.ejecta_shape
+        self.centre, self.radius = setup.ejecta_centre, setup.ejecta_radius
+        self.total = np.zeros((len(LIMITER_CRITERIA), len(IMPACT_MATERIALS), len(LIMITER_GROUPS)), np.int64)
+        self.start(None)
+
+    def start(self, sim):
+        """Begin an interval at sim's present state (None: counters only)."""
+        self.counts = np.zeros_like(self.total)
+        self.steps = 0
+        self.dt_small = math.inf
+        self.t0 = sim.time if sim is not None else 0.0
+        self.phase0 = dict(sim.stats.phase_s) if sim is not None else None
+        self.wall0 = time.perf_counter()
+
+    def group(self, x, part):
+        """Group index (LIMITER_GROUPS) of particle part at positions x (m)."""
+        if self.shape == "plane":
+            level = float(x[part, -1])
+        else:
+            level = float(np.sqrt(np.sum((x[part] - self.centre) ** 2))) - self.radius
+        return _GROUP_EJECTUM if level > self.height else int(self.group0[part])
+
+    def describe(self, crit, part, x):
+        """'material group' of the particle that limited a step, for the progress line."""
+        if crit == "output" or part < 0:
+            return ""
+        return f"; {self.names[int(self.mat[part])]} {LIMITER_GROUPS[self.group(x, part)]}"
+
+    def on_step(self, sim, rec):
+        self.steps += 1
+        if rec.criterion == "output" or rec.particle < 0:
+            return
+        c = LIMITER_CRITERIA.index(rec.criterion)
+        g = self.group(sim.p.x, rec.particle)
+        self.counts[c, int(self.mat[rec.particle]), g] += 1
+        if rec.dt < self.dt_small:
+            self.dt_small = rec.dt
+
+    def interval(self, sim):
+        """The COST_VARIABLES values of the interval that ends now (sim's state); starts the next."""
+        now = time.perf_counter()
+        n = self.steps
+        vals = dict.fromkeys(COST_VARIABLES, math.nan)
+        vals.update(interval_steps=float(n), dt_limiter=-1, dt_limiter_material=-1, dt_limiter_group=-1)
+        if n > 0 and self.phase0 is not None:
+            vals["dt_mean"] = (sim.time - self.t0) / n
+            vals["wall_per_step"] = (now - self.wall0) / n
+            for k in PHASES:
+                vals[f"wall_{k}"] = (sim.stats.phase_s[k] - self.phase0[k]) / n
+        counted = int(self.counts.sum())
+        if counted:
+            c, m, g = np.unravel_index(int(np.argmax(self.counts)), self.counts.shape)
+            vals.update(dt_limiter=int(c), dt_limiter_material=int(m), dt_limiter_group=int(g),
+                        dt_limiter_fraction=float(self.counts[c, m, g]) / counted, dt_smallest=self.dt_small)
+        self.total += self.counts
+        self.last_counts = self.counts
+        self.start(sim)
+        return vals
+
+    def line(self, k, vals):
+        """The '# cost' log line of output k."""
+        if not vals["interval_steps"]:
+            return f"# cost output {k}: no step"
+        ms = {key: 1e3 * vals[f"wall_{key}"] for key in PHASES}
+        other = 1e3 * vals["wall_per_step"] - sum(ms.values())
+        out = (f"# cost output {k}: {1e3 * vals['wall_per_step']:.3g} ms/step (search {ms['neighbours']:.3g}, "
+               f"pairs {ms['pair_loops']:.3g}, kernels {ms['particle_kernels']:.3g}, integrate "
+               f"{ms['integration']:.3g}, other {other:.3g} ms), {int(vals['interval_steps'])} steps, dt mean "
+               f"{vals['dt_mean']:.3e} s, smallest {vals['dt_smallest']:.3e} s")
+        counted = int(self.last_counts.sum())
+        if counted:
+            top = np.argsort(self.last_counts, axis=None)[::-1][:3]
+            parts = []
+            for flat in top:
+                c, m, g = np.unravel_index(int(flat), self.last_counts.shape)
+                if self.last_counts[c, m, g]:
+                    parts.append(f"{LIMITER_CRITERIA[c]} {self.names[m]} {LIMITER_GROUPS[g]} "
+                                 f"{100.0 * self.last_counts[c, m, g] / counted:.0f} %")
+            out += ", limited by " + ", ".join(parts)
+        return out
+
+    def totals(self):
+        """{'criterion material group': steps} over the whole run (for summary.nc's limiting_groups)."""
+        return {f"{LIMITER_CRITERIA[c]} {self.names[m]} {LIMITER_GROUPS[g]}": int(self.total[c, m, g])
+                for c, m, g in zip(*np.nonzero(self.total))}
 
 
 def snapshot_outputs(every, n_out):
@@ -126,12 +269,17 @@ class Recorder:
         self.detector = dg.EjectaDetector(n, setup.particles.dim, setup.ejecta_height, setup.ejecta_shape,
                                           setup.ejecta_centre, setup.ejecta_radius)
         self.rows = {k: [] for k in SUMMARY_VARIABLES if k != "ejecta_mass_cumulative"}
+        self.rows.update({k: [] for k in COST_VARIABLES})
+        self.cost = StepCost(setup)
+        self.cost_vals = None
         self.cumulative = []
         self.time = []
         self.beta_then = 1.0  # beta at 0.8 t of the last output (the settling test's guard)
 
-    def on_step(self, sim):
+    def on_step(self, sim, rec=None):
         self.detector.update(sim.p.x, sim.p.v, sim.p.m, sim.time)
+        if rec is not None:
+            self.cost.on_step(sim, rec)
 
     def record(self, sim):
         p, st, det = sim.p, self.setup, self.detector
@@ -162,6 +310,9 @@ class Recorder:
                     mass_error=mass_e, momentum_error=mom_e, energy_error=en_e)
         for k, v in vals.items():
             self.rows[k].append(float(v))
+        self.cost_vals = self.cost.interval(sim)
+        for k, v in self.cost_vals.items():
+            self.rows[k].append(float(v))
         speed = np.sqrt(np.sum(det.velocity[ej] ** 2, axis=1))
         self.cumulative.append(dg.crossing_cumulative_mass(det.mass[ej], speed))
         self.time.append(float(sim.time))
@@ -171,6 +322,7 @@ class Recorder:
         out = dict(time=np.array(self.time), cumulative=np.array(self.cumulative).reshape(len(self.time), -1),
                    **{k: np.array(v) for k, v in self.rows.items()})
         out.update({f"ej_{k}": a for k, a in self.detector.state_arrays().items()})
+        out["cost_total"] = self.cost.total
         return out
 
     def restore(self, arrays):
@@ -179,6 +331,8 @@ class Recorder:
         for k in self.rows:  # a restart file written before a variable existed: NaN for its past outputs
             self.rows[k] = list(arrays[k]) if k in arrays else [float("nan")] * len(self.time)
         self.detector.restore({k[3:]: a for k, a in arrays.items() if k.startswith("ej_")})
+        if "cost_total" in arrays and arrays["cost_total"].shape == self.cost.total.shape:
+            self.cost.total[...] = arrays["cost_total"]
 
     def dataset(self, attrs):
         grid = dg.EJECTA_VELOCITY_GRID
@@ -189,6 +343,18 @@ class Recorder:
                          {"units": units, "long_name": long_name})
             else:
                 dv[k] = ("time", np.array(self.rows[k]), {"units": units, "long_name": long_name})
+        for k, (units, long_name) in COST_VARIABLES.items():
+            a = np.array(self.rows[k], dtype=float)
+            if k in _COST_FLAGS:
+                names = ("none",) + _COST_FLAGS[k]
+                dv[k] = ("time", np.where(np.isfinite(a), a, -1).astype(np.int8),
+                         {"units": units, "long_name": long_name,
+                          "flag_values": np.arange(-1, len(names) - 1, dtype=np.int8),
+                          "flag_meanings": cf.flag_meanings(names)})
+                if k == "dt_limiter_material":
+                    dv[k][2]["material_names"] = " ".join(self.cost.names)
+            else:
+                dv[k] = ("time", a, {"units": units, "long_name": long_name})
         ds = xr.Dataset(dv, coords={
             "time": ("time", np.array(self.time), cf.time_attrs()),
             "ejecta_velocity": ("ejecta_velocity", grid, {"units": "m s-1",
@@ -381,11 +547,12 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
         k_start, wall_before = 0, 0.0
     t_wall0 = time.perf_counter()
     last_print = [time.perf_counter()]
+    rec.cost.start(sim)
 
     first_step = {}
 
     def on_step(s, r):
-        rec.on_step(s)
+        rec.on_step(s, r)
         now = time.perf_counter()
         if "s" not in first_step:
             # the first step of this process includes loading (or compiling) the kernels
@@ -395,7 +562,8 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
             elapsed = wall_before + now - t_wall0
             frac = s.time / t_end
             eta = elapsed * (1 - frac) / frac if frac > 0 else math.inf
-            say(f"t = {s.time:.4e} s  step {s.stats.steps}  dt = {r.dt:.3e} s ({r.criterion})  "
+            say(f"t = {s.time:.4e} s  step {s.stats.steps}  dt = {r.dt:.3e} s ({r.criterion}"
+                f"{rec.cost.describe(r.criterion, r.particle, s.p.x)})  "
                 f"{100 * frac:5.1f} %  ETA {eta:.0f} s", live=True)
 
     attrs_base = dict(impactflow_version=__version__, git_revision=env["git_revision"], git_dirty=env["git_dirty"],
@@ -420,6 +588,7 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
     def write(k, settled=False):
         wall = wall_before + time.perf_counter() - t_wall0
         attrs = dict(attrs_base, wall_time_s=wall, steps=sim.stats.steps, limiting_criteria=sim.stats.limiting,
+                     limiting_groups=rec.cost.totals(),
                      first_step_s=first_step.get("s", float("nan")), first_step_s_units="s",
                      outputs_done=k, complete=int(k == len(out_times) or settled),
                      end_reason="beta_settled" if settled else ("end_time" if k == len(out_times) else "running"),
@@ -454,6 +623,7 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
                 f"beta = {vals['beta']:.4f} ejecta = {vals['ejecta_mass']:.4g} kg "
                 f"crater depth = {vals['crater_depth']:.3g} m energy error = {vals['energy_error']:.2e} "
                 f"wall {wall:.1f} s beta_instantaneous = {vals['beta_instantaneous']:.4f}")
+            say(rec.cost.line(k + 1, rec.cost_vals))
             if settled:
                 say(f"# beta settled at t = {sim.time:.4g} s: it changed by {100 * vals['beta_change_last_fifth']:.3g} % "
                     f"over the last fifth (run.beta_tolerance = {100 * tolerance:g} %); the run is complete")

@@ -8,7 +8,7 @@ import xarray as xr
 from click.testing import CliRunner
 
 from impactflow.cli import main
-from impactflow.run import RunError, run_scene
+from impactflow.run import WALL_VARIABLES, RunError, run_scene
 from impactflow.scene import load_scene
 
 TINY = """
@@ -60,6 +60,9 @@ def _assert_same_run(a_dir, b_dir):
         np.testing.assert_array_equal(a["time"].values, b["time"].values)
         assert set(a.data_vars) == set(b.data_vars)
         for name in a.data_vars:
+            if name in WALL_VARIABLES:  # wall times: measured, not reproduced
+                assert np.all(np.isfinite(b[name].values[1:])), name
+                continue
             np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
         for key in ("steps", "complete", "outputs_done"):
             assert a.attrs[key] == b.attrs[key], key
@@ -110,7 +113,8 @@ def test_end_time_off_the_output_grid(scene_file, uninterrupted, tmp_path):
         assert b.attrs["complete"] == 1
         same = b.sel(time=a["time"].values, method="nearest")
         for name in a.data_vars:
-            np.testing.assert_array_equal(a[name].values[:3], same[name].values[:3], err_msg=name)
+            if name not in WALL_VARIABLES:
+                np.testing.assert_array_equal(a[name].values[:3], same[name].values[:3], err_msg=name)
         for name in ("beta", "beta_instantaneous", "crater_depth", "ejecta_mass"):
             np.testing.assert_allclose(same[name].values, a[name].values, rtol=0.02, atol=1e-6, err_msg=name)
         np.testing.assert_allclose(same["energy_error"].values, a["energy_error"].values, atol=1e-4)

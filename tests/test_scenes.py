@@ -8,7 +8,7 @@ from click.testing import CliRunner
 
 from impactflow import diagnostics as dg
 from impactflow.cli import main
-from impactflow.run import run_scene
+from impactflow.run import WALL_VARIABLES, run_scene
 from impactflow.scene import SceneError, load_scene
 from impactflow.scene.setup import PROJECTILE, TARGET, build
 
@@ -249,7 +249,8 @@ def test_tiny_impact_end_to_end_and_restart(tmp_path):
     run_scene(s, tmp_path / "split", restart=True)
     again = xr.open_dataset(tmp_path / "split" / "summary.nc")
     for name in full.data_vars:
-        np.testing.assert_array_equal(again[name].values, ds[name].values)
+        if name not in WALL_VARIABLES:  # measured wall times differ between runs
+            np.testing.assert_array_equal(again[name].values, ds[name].values)
     assert again.attrs["steps"] == ds.attrs["steps"] and again.attrs["complete"] == 1
     with np.load(tmp_path / "full" / "restart.npz") as a, np.load(tmp_path / "split" / "restart.npz") as b:
         for key in ("p_x", "p_v", "p_e", "p_S", "p_D13"):

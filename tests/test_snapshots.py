@@ -140,7 +140,7 @@ def test_default_snapshots_first_middle_last_change_no_result(tmp_path):
     import meshio
 
     from impactflow.campaign import job_id
-    from impactflow.run import run_scene, snapshot_outputs
+    from impactflow.run import WALL_VARIABLES, run_scene, snapshot_outputs
     from impactflow.scene import load_scene
     assert snapshot_outputs(None, 4) == {0, 2, 4} and snapshot_outputs(None, 5) == {0, 3, 5}
     assert snapshot_outputs(None, 1) == {0, 1} and snapshot_outputs(2, 5) == {0, 2, 4}
@@ -162,7 +162,8 @@ def test_default_snapshots_first_middle_last_change_no_result(tmp_path):
     assert len(list((tmp_path / "every" / "snapshots").glob("*.vtu"))) == 5
     with xr.open_dataset(tmp_path / "default" / "summary.nc") as a, xr.open_dataset(tmp_path / "every" / "summary.nc") as b:
         for name in a.data_vars:
-            np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
+            if name not in WALL_VARIABLES:  # measured wall times differ between runs
+                np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
         assert a.attrs["steps"] == b.attrs["steps"]
 
 

@@ -179,9 +179,10 @@ class RunStats:
     wall_time_s: float = 0.0
     limiting: dict = field(default_factory=dict)  # criterion -> number of steps it limited
     pairs: int = 0  # neighbour pairs summed over all rate evaluations
-    # wall time (s) by phase of the step: neighbour search, pair loops, per-particle
-    # kernels (EOS, strength, damage, porosity, dt criteria), integration (updates,
-    # projections, finiteness check)
+    # wall time (s) by phase of the step: neighbour search (RZ: with the axis's mirror
+    # images), pair loops (with the hoop terms), per-particle kernels (EOS, stress scale,
+    # strength, damage and porosity rates and projections, dt criteria, body forces),
+    # integration (dt choice, updates, h and periodic clamps, finiteness check)
     phase_s: dict = field(default_factory=lambda: dict.fromkeys(PHASES, 0.0))
 
 
@@ -444,6 +445,7 @@ class Simulation:
         phase = self.stats.phase_s
         t0 = time.perf_counter()
         nbr_s0 = phase["neighbours"]
+        kern_s0 = phase["particle_kernels"]
         r = self.rates
         if self.rz:
             n_pairs = self._pair_loops_rz(p, t0)
@@ -457,6 +459,7 @@ class Simulation:
             if self.summation and not ph.grad_h:
                 summation_density(self.dim, self.kernel, p.x, p.m, p.h, self.box, nbr_start, nbr_idx, p.rho,
                                   self.neighbours.order)
+            t_k = time.perf_counter()
             stepping.update_eos(p.mat, self.mt.eos_kind, self.mt.eos_params, self.mt.tension_rho_min,
                                 p.rho, p.e, p.alpha, p.D13, self.P, self.cs)
             if ph.strength:
@@ -464,6 +467,8 @@ class Simulation:
                     momentum_stress_scale(p.D13, p.alpha, self.stress_scale, p.mat, self.mt.damage_relieves_stress)
                 if self.art is not None:
                     artificial_stress(self.P, p.S, self.stress_scale, p.rho, ph.artificial_stress, self.art)
+            phase["particle_kernels"] += time.perf_counter() - t_k
+            if ph.strength:
                 if self.corr is not None:
                     gradient_correction(self.dim, self.kernel, p.x, p.m, p.rho, p.h, self.box, nbr_start,
                                         nbr_idx, self.corr, self.neighbours.order)
@@ -492,7 +497,7 @@ class Simulation:
             else:
                 r["h"][:] = 0.0
         t2 = time.perf_counter()
-        phase["pair_loops"] += (t2 - t0) - (phase["neighbours"] - nbr_s0)
+        phase["pair_loops"] += (t2 - t0) - (phase["neighbours"] - nbr_s0) - (phase["particle_kernels"] - kern_s0)
         if self.gravity > 0.0 or self.support is not None:
             body_force(self.gravity, self.support, p.m, p.v, r["v"], p.driven, self._ext_rate_p, self._ext_rate_e)
         if p.driven is not None:
@@ -533,6 +538,7 @@ class Simulation:
         if self.summation:
             summation_density(2, self.kernel, ax.x, ax.mu, ax.h, self.box, nbr_start, nbr_idx, ax.rho, order)
             p.rho[:] = ax.rho[:n]
+        t_k = time.perf_counter()
         stepping.update_eos(p.mat, self.mt.eos_kind, self.mt.eos_params, self.mt.tension_rho_min,
                             p.rho, p.e, p.alpha, p.D13, self.P, self.cs)
         scale = None
@@ -540,6 +546,7 @@ class Simulation:
             if self._scale_varies:
                 momentum_stress_scale(p.D13, p.alpha, self.stress_scale, p.mat, self.mt.damage_relieves_stress)
             scale = self.stress_scale
+        phase["particle_kernels"] += time.perf_counter() - t_k
         ax.fill_state(p, self.P, self.cs, scale, conduction=True, balsara=self.balsara)  # see _conduction_state
         corr = None
         if ph.strength and self.corr is not None:
@@ -632,6 +639,7 @@ class Simulation:
             self.stats.pairs += self.evaluate_rates(p)
             self._have_rates = True
         t_a = time.perf_counter()
+        kern_s0 = self.stats.phase_s["particle_kernels"]
         dt, crit, part = self._next_dt()
         if dt > self.dt_damping:
             dt, crit, part = self.dt_damping, "damping", int(np.argmax(self.damping))
@@ -648,8 +656,10 @@ class Simulation:
             stepping.axpy(getattr(half, name).reshape(-1), y.reshape(-1), 0.5 * dt, self._rate(name).reshape(-1))
         self._project(half)
         t_b = time.perf_counter()
+        kern_b = self.stats.phase_s["particle_kernels"]
         self.stats.pairs += self.evaluate_rates(half)
         t_c = time.perf_counter()
+        kern_c = self.stats.phase_s["particle_kernels"]
         # corrector: full step with the mid-step rates
         for name in fields:
             y = getattr(p, name)
@@ -668,7 +678,9 @@ class Simulation:
         rec = StepRecord(self.stats.steps, self.time, dt, crit, part)
         self.history.append(rec)
         self._check_finite(p, self.stats.steps)
-        self.stats.phase_s["integration"] += (t_b - t_a) + (time.perf_counter() - t_c)
+        # the projections inside _project are particle kernels (timed there)
+        self.stats.phase_s["integration"] += ((t_b - t_a) + (time.perf_counter() - t_c) - (kern_b - kern_s0)
+                                              - (self.stats.phase_s["particle_kernels"] - kern_c))
         return rec
 
     def _project(self, p):
@@ -689,6 +701,7 @@ class Simulation:
             reflect_at_axis(p.x, p.v)
         if p.driven is not None:
             stepping.hold_driven(p.driven, self.v_drive, p.v, self.rates["v"])
+        t_k = time.perf_counter()
         if self.porous:
             pt = self.pt
             project_distention(p.mat, pt.evolution, pt.alpha_0, pt.crush_kind, pt.crush_rows, pt.tab_start,
@@ -698,6 +711,7 @@ class Simulation:
             solid_project(p.mat, self.mt.Y0, self.mt.e_melt, self.mt.strength_kind, self.mt.yield_rows, self.P,
                           p.e, p.S, p.D13, p.n_active, p.flaw_start,
                           p.alpha, self.pt.alpha_0 if self.porous else None)
+        self.stats.phase_s["particle_kernels"] += time.perf_counter() - t_k
 
     def run(self, t_end, callback=None, every=None, on_step=None):
         """Integrate to t_end (s). callback(sim) is called at t = 0, every `every` s and at t_end;
