@@ -338,6 +338,7 @@ def run_scene_bench(scene_file, overrides=(), steps=200, echo=print, ceiling=Tru
     cost = StepCost(setup)
     cost.start(sim)
     pairs0 = sim.stats.pairs
+    builds0 = sim.stats.neighbour_builds
     walls = np.empty(steps)
     for k in range(steps):
         t0 = time.perf_counter()
@@ -349,6 +350,8 @@ def run_scene_bench(scene_file, overrides=(), steps=200, echo=print, ceiling=Tru
     mean_step = float(np.mean(walls))
     pairs_step = (sim.stats.pairs - pairs0) / steps
     pps = pairs_step / per_step
+    builds = (sim.stats.neighbour_builds - builds0) / steps
+    within = _interacting_fraction(sim)
     ceil = run_ceiling(threads=1)[1] if ceiling else math.nan
     split = {k: vals[f"wall_{k}"] for k in PHASE_FIELDS}
     echo(f"# scene {scene_file}: {sim.p.n} particles, {SCENE_WARMUP_STEPS} warm-up steps {warm_s:.2f} s "
@@ -358,7 +361,9 @@ def run_scene_bench(scene_file, overrides=(), steps=200, echo=print, ceiling=Tru
          + ", ".join(f"{k} {1e3 * v:.3f} ms ({100 * v / mean_step:.0f} %)" for k, v in split.items())
          + f", other {1e3 * (mean_step - sum(split.values())):.3f} ms")
     pps_loops = pairs_step / split["pair_loops"] if split["pair_loops"] > 0 else math.nan
-    echo(f"# {pairs_step:.4g} pairs per step (RZ: mirror images included), {pps:.4g} pairs/s of the whole step; "
+    echo(f"# neighbour lists built {builds:.3g} times per step (Verlet skin {sim.ph.neighbour_skin:g} h); "
+         f"{100 * within:.0f} % of the list entries interact at the last step (the rest is the skin)")
+    echo(f"# {pairs_step:.4g} list entries per step (RZ: mirror images included), {pps:.4g} pairs/s of the whole step; "
          f"1-thread force-loop ceiling {ceil:.4g} pairs/s: {pps / ceil:.3f} of it (the pair loops alone: "
          f"{pps_loops:.4g} pairs/s, {pps_loops / ceil:.3f})")
     echo(cost.line("(timed steps)", vals).replace("# cost output (timed steps)", "# timed steps"))
@@ -371,4 +376,19 @@ def run_scene_bench(scene_file, overrides=(), steps=200, echo=print, ceiling=Tru
             + " ".join(f"{PHASE_FIELDS[k]}={1e3 * v:.4g}" for k, v in split.items())
             + f" pairs_per_step={pairs_step:.4g} pairs_per_s={pps:.4g} ceiling_force_pairs_per_s_1thread={ceil:.4g} "
             f"ceiling_fraction={pps / ceil:.4g} dt_s={sim.dt:.4g} dt_mean_s={vals['dt_mean']:.4g} "
-            f"limiter={lim} limiter_fraction={vals['dt_limiter_fraction']:.3f} threads={_threads()}")
+            f"limiter={lim} limiter_fraction={vals['dt_limiter_fraction']:.3f} builds_per_step={builds:.4g} "
+            f"interacting_fraction={within:.3f} skin={sim.ph.neighbour_skin:g} threads={_threads()}")
+
+
+def _interacting_fraction(sim):
+    """Fraction of the last lists' entries within the kernel support at the present state."""
+    from .engine.neighbours import pairs_within_support
+    if sim._nbr is None:
+        return 1.0
+    start, idx = sim._nbr
+    if sim.rz:
+        sim.axis.build(sim.p, sim.verlet.ghosts)
+        x, h = sim.axis.x, sim.axis.h
+    else:
+        x, h = sim.p.x, sim.p.h
+    return pairs_within_support(x, h, sim.box, start, idx) / max(int(start[-1]), 1)

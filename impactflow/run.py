@@ -95,6 +95,8 @@ _GROUP_PROJECTILE, _GROUP_FINE, _GROUP_GRADED, _GROUP_LAYER, _GROUP_EJECTUM = ra
 #: short to land on an output time are not counted); -1 where no step was taken (the initial state)
 COST_VARIABLES = {
     "interval_steps": ("1", "time steps taken since the previous output"),
+    "neighbour_builds": ("1", "neighbour lists built since the previous output (Verlet lists: fewer than the "
+                              "rate evaluations, one per step)"),
     "dt_mean": ("s", "mean time step since the previous output"),
     "dt_smallest": ("s", "smallest time step since the previous output (steps cut short for an output excluded)"),
     "dt_limiter": ("1", "time-step criterion that limited most steps since the previous output"),
@@ -150,6 +152,7 @@ class StepCost:
         self.dt_small = math.inf
         self.t0 = sim.time if sim is not None else 0.0
         self.phase0 = dict(sim.stats.phase_s) if sim is not None else None
+        self.builds0 = sim.stats.neighbour_builds if sim is not None else 0
         self.wall0 = time.perf_counter()
 
     def group(self, x, part):
@@ -187,6 +190,7 @@ class StepCost:
             vals["wall_per_step"] = (now - self.wall0) / n
             for k in PHASES:
                 vals[f"wall_{k}"] = (sim.stats.phase_s[k] - self.phase0[k]) / n
+            vals["neighbour_builds"] = float(sim.stats.neighbour_builds - self.builds0)
         counted = int(self.counts.sum())
         if counted:
             c, m, g = np.unravel_index(int(np.argmax(self.counts)), self.counts.shape)
@@ -205,7 +209,8 @@ class StepCost:
         other = 1e3 * vals["wall_per_step"] - sum(ms.values())
         out = (f"# cost output {k}: {1e3 * vals['wall_per_step']:.3g} ms/step (search {ms['neighbours']:.3g}, "
                f"pairs {ms['pair_loops']:.3g}, kernels {ms['particle_kernels']:.3g}, integrate "
-               f"{ms['integration']:.3g}, other {other:.3g} ms), {int(vals['interval_steps'])} steps, dt mean "
+               f"{ms['integration']:.3g}, other {other:.3g} ms), {int(vals['interval_steps'])} steps, "
+               f"{int(vals['neighbour_builds'])} neighbour builds, dt mean "
                f"{vals['dt_mean']:.3e} s, smallest {vals['dt_smallest']:.3e} s")
         counted = int(self.last_counts.sum())
         if counted:
@@ -409,6 +414,9 @@ def _save_restart(path, sim, rec, k_out, wall_s, scene):
         arrays["support"] = sim.support
     arrays["dt_min"] = sim.dt_min
     arrays["dt_crit"] = sim.dt_crit
+    ref = sim.neighbour_reference()
+    if ref is not None:  # the state the reused neighbour lists were built for: the restart rebuilds them
+        arrays["nbr_ref_x"], arrays["nbr_ref_h"] = ref
     for k, a in rec.state().items():
         arrays[f"rec_{k}"] = a
     meta = dict(time=sim.time, dt=sim.dt, steps=sim.stats.steps, pairs=sim.stats.pairs,
@@ -515,6 +523,8 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
             sim.dt_min[...] = saved["dt_min"]
             sim.dt_crit[...] = saved["dt_crit"]
         sim._have_rates = meta["have_rates"]
+        if "nbr_ref_x" in saved:
+            sim.restore_neighbour_reference(saved["nbr_ref_x"], saved["nbr_ref_h"])
         sim.absorbed_momentum[...] = meta.get("absorbed_momentum", 0.0)
         sim.absorbed_energy = float(meta.get("absorbed_energy", 0.0))
         sim.external_momentum[...] = meta.get("external_momentum", 0.0)

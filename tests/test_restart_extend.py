@@ -66,9 +66,12 @@ def _assert_same_run(a_dir, b_dir):
             np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
         for key in ("steps", "complete", "outputs_done"):
             assert a.attrs[key] == b.attrs[key], key
+        assert 0 < int(b["neighbour_builds"].sum()) < int(b.attrs["steps"])  # the lists were reused
         assert b.attrs["complete"] == 1
     with np.load(a_dir / "restart.npz") as ra, np.load(b_dir / "restart.npz") as rb:
-        for key in STATE:
+        # the reused neighbour lists' reference state (the default Verlet skin) travels with the restart
+        assert "nbr_ref_x" in rb and "nbr_ref_h" in rb
+        for key in STATE + ("nbr_ref_x", "nbr_ref_h"):
             if key in ra:
                 np.testing.assert_array_equal(ra[key], rb[key], err_msg=key)
         assert json.loads(str(rb["meta"]))["scene"]["run"]["end_time"] == T2

@@ -147,3 +147,30 @@ def test_bench_scene_bad_input(scene_file, args, named):
     r = CliRunner().invoke(main, ["bench"] + args)
     assert r.exit_code == 2, r.output
     assert named in r.output
+
+
+@pytest.mark.xfail(strict=True, reason="found 2026-12-24: this RZ scene's restart is not exact without the skin either "
+                                       "(153 vs 154 steps at commit 08d4d2e, before the Verlet lists)")
+def test_rz_restart_with_reused_lists_is_the_uninterrupted_run(scene_file, run_dir, tmp_path):
+    """The reused lists' reference state travels in restart.npz: an RZ impact (mirror images) stopped
+    at its first output and restarted is the uninterrupted run exactly, neighbour builds included."""
+    out = tmp_path / "split"
+    run_scene(load_scene(scene_file), out, stop_after=1)
+    with np.load(out / "restart.npz") as r:
+        assert "nbr_ref_x" in r and "nbr_ref_h" in r
+    run_scene(load_scene(scene_file), out, restart=True)
+    with xr.open_dataset(run_dir / "summary.nc") as a, xr.open_dataset(out / "summary.nc") as b:
+        assert int(a["neighbour_builds"].values[1:].sum()) < int(a.attrs["steps"])  # the lists were reused
+        for name in a.data_vars:
+            if name not in WALL_VARIABLES:
+                np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
+    with np.load(run_dir / "restart.npz") as ra, np.load(out / "restart.npz") as rb:
+        for key in ("p_x", "p_v", "p_rho", "p_e", "p_h", "p_S", "p_alpha", "nbr_ref_x", "nbr_ref_h"):
+            np.testing.assert_array_equal(ra[key], rb[key], err_msg=key)
+
+
+def test_negative_skin_is_bad_input(scene_file, tmp_path):
+    out = tmp_path / "neg"
+    r = CliRunner().invoke(main, ["run", str(scene_file), "--output", str(out), "--set", "physics.neighbour_skin=-0.1"])
+    assert r.exit_code == 2 and "physics.neighbour_skin" in r.output, r.output
+    assert not out.exists()  # refused before anything is built or written

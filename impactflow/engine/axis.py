@@ -151,10 +151,13 @@ class AxisExtension:
         self.n_ext = -1
         self.floor_fraction = floor_fraction  # of h: the least radius in 2 pi r and 1/r
 
-    def build(self, p):
-        """Positions, velocities, h and area masses of the extended set; returns self."""
+    def build(self, p, ghosts=None):
+        """Positions, velocities, h and area masses of the extended set; returns self.
+
+        ghosts: the indices of the mirrored particles (None: those some particle can reach now,
+        `ghost_indices`; reused neighbour lists pass the set they were built with)."""
         n = p.n
-        g = ghost_indices(p.x, p.h)
+        g = ghost_indices(p.x, p.h) if ghosts is None else ghosts
         self.g = g
         ne = n + g.size
         if ne > self.n_ext:

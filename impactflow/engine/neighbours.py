@@ -509,6 +509,96 @@ class NeighbourSearch:
         return start, self._idx[:total]
 
 
+@njit(cache=True, parallel=True)
+def moved_beyond_skin(x, h, x_ref, h_ref, skin, box):
+    """How many particles have used up their half of the Verlet skin since the lists were built.
+
+    Lists built with h_b = (1 + skin) h_ref hold every pair with r_ref < SUPPORT (1 + skin) h_ref,ij.
+    They still hold every pair with r < SUPPORT h_ij while each particle k keeps
+    |x_k - x_ref,k| + (SUPPORT/2) max(0, h_k - h_ref,k) < (SUPPORT/2) skin h_ref,k:
+    summed over i and j, by the triangle inequality (minimum image along periodic axes).
+    x, x_ref (N, dim) m; h, h_ref (N,) m; skin a fraction of h; box (dim,) m. A non-finite entry counts.
+    """
+    n, dim = x.shape
+    bad = 0
+    for i in prange(n):
+        d2 = 0.0
+        for d in range(dim):
+            dd = x[i, d] - x_ref[i, d]
+            if box[d] > 0.0:
+                dd -= box[d] * np.rint(dd / box[d])
+            d2 += dd * dd
+        grow = h[i] - h_ref[i]
+        if not grow > 0.0:
+            grow = 0.0
+        allow = HALF_SUPPORT * (skin * h_ref[i] - grow)
+        if not (allow > 0.0 and d2 < allow * allow):
+            bad += 1
+    return bad
+
+
+class VerletReference:
+    """The state (x_ref, h_ref; RZ: the mirrored particles) the reused neighbour lists were built for.
+
+    skin: a fraction of h (the lists reach SUPPORT (1 + skin) h_ref). `update(x, h, box)` takes a new
+    reference when a particle has used up its half of the skin (`moved_beyond_skin`) and says when
+    the lists must be built; they are always built from the reference, so a restart that restores it
+    (`set`) rebuilds the lists the uninterrupted run had.
+    """
+
+    def __init__(self, skin, n, dim):
+        self.skin = float(skin)
+        self.x = np.zeros((n, dim))
+        self.h = np.zeros(n)
+        self.h_build = np.zeros(n)
+        self.valid = False   # a reference is recorded
+        self.built = False   # the lists in the search's buffers are this reference's
+        self.ghosts = None   # RZ: indices of the mirrored particles
+        self.restored = False  # the reference is a restart's: its lists rebuilt, not a new build
+
+    def update(self, x, h, box):
+        """Make the reference valid for the state (x, h): a new one (x, h) when there is none or a
+        particle has used up its half of the skin; returns True when the lists must be (re)built
+        from the reference (a new one, or a restart's restored one not built yet)."""
+        if not self.valid or moved_beyond_skin(x, h, self.x, self.h, self.skin, box) > 0:
+            self.set(x, h)
+            self.restored = False
+        return not self.built
+
+    def restore(self, x, h):
+        """A restart's saved reference: the next lists are built from it (as the uninterrupted run had
+        them), and that rebuild is not counted as a build (RunStats.neighbour_builds stays the same)."""
+        self.set(x, h)
+        self.restored = True
+
+    def set(self, x, h):
+        """Record (x, h) as the reference; its lists are still to be built."""
+        self.x[...] = x
+        self.h[...] = h
+        self.valid = True
+        self.built = False
+
+    def build_h(self):
+        """(1 + skin) h_ref, the smoothing lengths the lists are built with (m)."""
+        np.multiply(self.h, 1.0 + self.skin, out=self.h_build)
+        return self.h_build
+
+
+@njit(cache=True, parallel=True)
+def pairs_within_support(x, h, box, start, idx):
+    """How many list entries (i, j) have r_ij < SUPPORT h_ij now: the pairs that interact, of a list
+    that may hold a Verlet skin's more (a diagnostic, not for the step)."""
+    n, dim = x.shape
+    cnt = 0
+    for i in prange(n):
+        for q in range(start[i], start[i + 1]):
+            j = idx[q]
+            reach = HALF_SUPPORT * (h[i] + h[j])
+            if pair_r2(x, i, j, box, dim) < reach * reach:
+                cnt += 1
+    return cnt
+
+
 def build_neighbours(x, h, box):
     """Neighbour lists of all particles (fresh buffers; see `NeighbourSearch` to reuse them).
 

@@ -36,7 +36,7 @@ import numpy as np
 from numba import njit, prange
 
 from .kernels import kernel_w_dw
-from .neighbours import pair_r2
+from .neighbours import SUPPORT2, pair_r2
 
 
 @njit(cache=True, inline="always")
@@ -171,7 +171,6 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
         for q in range(nbr_start[i], nbr_start[i + 1]):
             j = nbr_idx[q]
             xj0, xj1, xj2 = _vec3(x, j, dim)
-            vj0, vj1, vj2 = _vec3(v, j, dim)
             dx0 = xi0 - xj0
             dx1 = xi1 - xj1
             dx2 = xi2 - xj2
@@ -179,13 +178,18 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
                 dx0 = _min_image(dx0, b0)
                 dx1 = _min_image(dx1, b1)
                 dx2 = _min_image(dx2, b2)
+            r2 = dx0 * dx0 + dx1 * dx1 + dx2 * dx2
+            h_ij = 0.5 * (h_i + h[j])
+            if omega is None and r2 >= SUPPORT2 * h_ij * h_ij:
+                # a pair of the Verlet skin (engine.neighbours.VerletReference), beyond the support: no
+                # kernel term, and it must not enter mu_max (the Courant criterion) either
+                continue
+            vj0, vj1, vj2 = _vec3(v, j, dim)
             dv0 = vi0 - vj0
             dv1 = vi1 - vj1
             dv2 = vi2 - vj2
-            r2 = dx0 * dx0 + dx1 * dx1 + dx2 * dx2
             vdotx = dv0 * dx0 + dv1 * dx1 + dv2 * dx2
             r = math.sqrt(r2)
-            h_ij = 0.5 * (h_i + h[j])
             if omega is None:
                 w, dw = kernel_w_dw(kernel, dim, r, h_ij)
                 f = dw / r if r > 0.0 else 0.0

@@ -21,12 +21,13 @@ from ..physics import eos as eos_mod
 from ..physics.strength import STRENGTH_COLLINS, STRENGTH_VON_MISES
 from ..physics.strength.collins import COLLINS_ROW
 from . import stepping
-from .axis import R_FLOOR_FRACTION, R_FLOOR_FRACTION_CONTINUITY, AxisExtension, hoop_terms, reflect_at_axis
+from .axis import R_FLOOR_FRACTION, R_FLOOR_FRACTION_CONTINUITY, AxisExtension, ghost_indices, hoop_terms, reflect_at_axis
 from .body_force import body_force
 from .boundary import damp
 from .gradh import GRADH_SEARCH, gradh_density
 from .kernels import KERNEL_NAMES
-from .neighbours import NeighbourSearch
+from .neighbour_defaults import DEFAULT_NEIGHBOUR_SKIN
+from .neighbours import NeighbourSearch, VerletReference
 from .particles import EVOLVED, Particles
 from .porous import PorosityTable, distention_rates, project_distention
 from .rates import gradient_correction, pair_rates, summation_density
@@ -107,6 +108,10 @@ class Physics:
     # shear stress (engine.viscosity.switch_floor); True: it acts there too (breaks spall and rings)
     av_switch_solids: bool = False
     balsara: bool = False
+    # Verlet skin, a fraction of h: the neighbour lists reach SUPPORT (1 + skin) h and are reused while
+    # no particle has moved more than half the skin (engine.neighbours.VerletReference); 0: rebuilt at
+    # every rate evaluation. Not used with grad_h (its lists follow the h solve)
+    neighbour_skin: float = DEFAULT_NEIGHBOUR_SKIN
 
     def active(self):
         """Human-readable list of what runs and what is left out."""
@@ -178,7 +183,8 @@ class RunStats:
     steps: int = 0
     wall_time_s: float = 0.0
     limiting: dict = field(default_factory=dict)  # criterion -> number of steps it limited
-    pairs: int = 0  # neighbour pairs summed over all rate evaluations
+    pairs: int = 0  # neighbour-list entries the pair loops visited, summed over all rate evaluations
+    neighbour_builds: int = 0  # neighbour lists built (with a Verlet skin: fewer than rate evaluations)
     # wall time (s) by phase of the step: neighbour search (RZ: with the axis's mirror
     # images), pair loops (with the hoop terms), per-particle kernels (EOS, stress scale,
     # strength, damage and porosity rates and projections, dt criteria, body forces),
@@ -258,6 +264,15 @@ class Simulation:
         self.rates = {"v": np.zeros((n, d)), "rho": np.zeros(n), "e": np.zeros(n), "h": np.zeros(n)}
         self.x_rate = None
         self.neighbours = NeighbourSearch()
+        skin = float(physics.neighbour_skin)
+        if not (skin >= 0.0 and np.isfinite(skin)):
+            raise ValueError(f"physics.neighbour_skin must be finite and >= 0 (a fraction of h; got {physics.neighbour_skin!r})")
+        # reused lists (a skin > 0), except with grad-h, whose lists follow its h solve
+        self.verlet = VerletReference(skin, n, d) if skin > 0.0 and not physics.grad_h else None
+        self._nbr = None
+        if self.rz and self.verlet is not None:
+            self._ext_x = np.zeros((0, 2))
+            self._ext_h = np.zeros(0)
         self.f_porous = None
         self.porous = bool(physics.porosity) and any(getattr(m, "has_porosity", False) for m in self.mt.materials)
         if not physics.porosity and any(getattr(m, "has_porosity", False) for m in self.mt.materials):
@@ -278,7 +293,7 @@ class Simulation:
         self.time = 0.0
         self.dt = None
         self.stats = RunStats()
-        self.history = []
+        self.last_record = None  # the last step's StepRecord (no per-step list: a run takes 1e5-1e6 steps)
         if physics.e_floor is None:
             P0, c0 = self._eos(particles)
             vmax2 = float((particles.v ** 2).sum(axis=1).max()) if n else 0.0
@@ -453,7 +468,7 @@ class Simulation:
             if ph.grad_h:
                 nbr_start, nbr_idx = self._gradh_density(p)
             else:
-                nbr_start, nbr_idx = self._neighbour_lists(p)
+                nbr_start, nbr_idx = self._lists(p)
             t1 = time.perf_counter()
             phase["neighbours"] += t1 - t0
             if self.summation and not ph.grad_h:
@@ -530,8 +545,7 @@ class Simulation:
         the axis (engine.axis), then the hoop terms; returns the pair count."""
         ph, r, ax = self.ph, self.rates, self.axis
         phase = self.stats.phase_s
-        ax.build(p)
-        nbr_start, nbr_idx = self._neighbour_lists(p, ax.x, ax.h)
+        nbr_start, nbr_idx = self._rz_lists(p)
         phase["neighbours"] += time.perf_counter() - t0
         order = self.neighbours.order
         n = p.n
@@ -589,6 +603,61 @@ class Simulation:
         switch_rates(p.h, self.cs, p.rho, self.rates["rho"], p.visc_alpha, self.alpha_floor, ph.av_alpha,
                      ph.av_decay, self.rates["visc_alpha"])
 
+    def _lists(self, p):
+        """Neighbour lists valid for state p (cartesian): rebuilt from p when the skin is used up, else
+        the last ones (Verlet lists); without a skin, rebuilt every time."""
+        vl = self.verlet
+        if vl is None:
+            self.stats.neighbour_builds += 1
+            return self._neighbour_lists(p)
+        if vl.update(p.x, p.h, self.box):
+            self._nbr = self._neighbour_lists(p, vl.x, vl.build_h())
+            vl.built = True
+            self.stats.neighbour_builds += not vl.restored
+        return self._nbr
+
+    def _rz_lists(self, p):
+        """The axis extension of p (engine.axis) and its neighbour lists: with a skin, the mirrored
+        particles and the lists are those of the reference state until its skin is used up."""
+        ax, vl = self.axis, self.verlet
+        if vl is None:
+            ax.build(p)
+            self.stats.neighbour_builds += 1
+            return self._neighbour_lists(p, ax.x, ax.h)
+        if vl.update(p.x, p.h, self.box):
+            hb = vl.build_h()
+            g = ghost_indices(vl.x, hb)
+            ne = p.n + g.size
+            if self._ext_h.size < ne:
+                cap = int(1.1 * ne) + 16
+                self._ext_x = np.empty((cap, 2))
+                self._ext_h = np.empty(cap)
+            xe, he = self._ext_x[:ne], self._ext_h[:ne]
+            xe[:p.n] = vl.x
+            xe[p.n:, 0] = -vl.x[g, 0]
+            xe[p.n:, 1] = vl.x[g, 1]
+            he[:p.n] = hb
+            he[p.n:] = hb[g]
+            self._nbr = self._neighbour_lists(p, xe, he)
+            vl.ghosts = g
+            vl.built = True
+            self.stats.neighbour_builds += not vl.restored
+        ax.build(p, vl.ghosts)
+        return self._nbr
+
+    def neighbour_reference(self):
+        """(x_ref, h_ref) the reused lists were built for (a restart saves them), or None."""
+        vl = self.verlet
+        if vl is None or not vl.valid:
+            return None
+        return vl.x, vl.h
+
+    def restore_neighbour_reference(self, x, h):
+        """A restart: the next evaluation builds the lists from the saved reference, as the
+        uninterrupted run had them."""
+        if self.verlet is not None:
+            self.verlet.restore(x, h)
+
     def _neighbour_lists(self, p, x=None, h=None):
         """Neighbour lists of p (or of the positions x and smoothing lengths h given: RZ's extended set)."""
         try:
@@ -622,7 +691,7 @@ class Simulation:
             k = stepping.first_nonfinite(arr.reshape(-1))
             if k >= 0:
                 part = k // max(1, arr.size // p.n)
-                crit = self.history[-1].criterion if self.history else "none"
+                crit = self.last_record.criterion if self.last_record is not None else "none"
                 raise SimulationError(
                     f"non-finite {name} at step {step}, t = {self.time:.6g} s, particle {part} "
                     f"(last dt {self.dt:.3g} s limited by {crit}); stopping instead of writing NaN")
@@ -676,7 +745,7 @@ class Simulation:
         self.stats.steps += 1
         self.stats.limiting[crit] = self.stats.limiting.get(crit, 0) + 1
         rec = StepRecord(self.stats.steps, self.time, dt, crit, part)
-        self.history.append(rec)
+        self.last_record = rec
         self._check_finite(p, self.stats.steps)
         # the projections inside _project are particle kernels (timed there)
         self.stats.phase_s["integration"] += ((t_b - t_a) + (time.perf_counter() - t_c) - (kern_b - kern_s0)
@@ -726,7 +795,7 @@ class Simulation:
             if self.stats.steps >= self.ph.max_steps:
                 raise SimulationError(
                     f"step cap max_steps = {self.ph.max_steps} reached at t = {self.time:.6g} s "
-                    f"of {t_end:.6g} s (last dt {self.dt:.3g} s limited by {self.history[-1].criterion})")
+                    f"of {t_end:.6g} s (last dt {self.dt:.3g} s limited by {self.last_record.criterion})")
             # the cap is on this process's whole run: every earlier call's wall time counts
             if self.stats.wall_time_s + (time.perf_counter() - t0) > self.ph.max_wall_s:
                 raise SimulationError(
@@ -771,13 +840,13 @@ class Simulation:
         """p.rho = the SPH summation density of the current positions (RZ: of the area masses, with
         the axis's mirror images)."""
         if self.rz:
-            ax = self.axis.build(p)
-            nbr_start, nbr_idx = self._neighbour_lists(p, ax.x, ax.h)
+            nbr_start, nbr_idx = self._rz_lists(p)
+            ax = self.axis
             summation_density(2, self.kernel, ax.x, ax.mu, ax.h, self.box, nbr_start, nbr_idx, ax.rho,
                               self.neighbours.order)
             p.rho[:] = ax.rho[:p.n]
             return
-        nbr_start, nbr_idx = self._neighbour_lists(p)
+        nbr_start, nbr_idx = self._lists(p)
         summation_density(self.dim, self.kernel, p.x, p.m, p.h, self.box, nbr_start, nbr_idx, p.rho,
                           self.neighbours.order)
 

@@ -55,7 +55,7 @@ def load_scene(source, overrides=(), where=None, base_dir=None):
 
 #: keys left out of the resolved scene when not set, so that a scene that does not use them resolves to
 #: the same dict as before they existed (job ids, campaign identities and restart files stay valid)
-OMITTED_WHEN_UNSET = (("resolution", "max_memory_gb"),)
+OMITTED_WHEN_UNSET = (("resolution", "max_memory_gb"), ("physics", "neighbour_skin"))
 
 
 #: outputs per run at most (run.end_time / run.output_every): each writes the summary and a restart file

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..engine.boundary_defaults import DEFAULT_LAYERS, DEFAULT_STRENGTH
+from ..engine.neighbour_defaults import DEFAULT_NEIGHBOUR_SKIN
 from ..physics.registry import CRUSH_CURVES, EVOLUTION_MODELS, STRENGTH_MODELS
 
 #: impact speeds above this are rejected (m/s): beyond the range the Tillotson sets are fitted to
@@ -166,6 +167,9 @@ SCHEMA = {
         "artificial_stress": Key(float, 0.0, "-", "Monaghan artificial stress epsilon (0: off)", check="nonnegative"),
         "gradient_correction": Key(bool, False, "-", "Randles-Libersky correction of the velocity gradient"),
         "fracture": Key(bool, True, "-", "false: no Grady-Kipp fracture even for materials with Weibull flaws"),
+        "neighbour_skin": Key(float, None, "-", f"Verlet skin, a fraction of h: neighbour lists reach 2 (1 + skin) h and "
+                              f"are reused until a particle has moved half the skin; 0: rebuilt at every rate "
+                              f"evaluation (unset: {DEFAULT_NEIGHBOUR_SKIN:g})", check="nonnegative"),
     },
 }
 

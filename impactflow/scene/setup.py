@@ -27,6 +27,7 @@ import numpy as np
 
 from .. import materials as mats
 from ..engine.boundary import damping_profile
+from ..engine.neighbour_defaults import DEFAULT_NEIGHBOUR_SKIN
 from ..engine.particles import Particles
 from ..engine.simulation import Physics
 from ..physics.porosity import CrushCurve
@@ -397,7 +398,9 @@ def build(s):
                       max_wall_s=run["max_wall_s"] if run["max_wall_s"] > 0 else np.inf,
                       dt_min=1e-12 * run["end_time"], h_max=4.0 * max(float(h.max()), h_p),
                       rho_floor=RHO_FLOOR_FRACTION * float(rho.min()), gravity=g,
-                      geometry="rz" if rz else "cartesian", **flags)
+                      geometry="rz" if rz else "cartesian",
+                      neighbour_skin=DEFAULT_NEIGHBOUR_SKIN if ph.get("neighbour_skin") is None else ph["neighbour_skin"],
+                      **flags)
     return SceneSetup(p, [target, proj], physics, reasons, dx, dxp, M_eff, r_p, v_imp, impact, d,
                       boundary=boundary, damping=damping, ejecta_height=H, ejecta_shape=shape_e,
                       ejecta_centre=c_e, ejecta_radius=R_e, coarse_spacing=float(sp_t.max()) if n_t else dx,
