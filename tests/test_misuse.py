@@ -19,6 +19,7 @@ from hypothesis import strategies as st
 
 from impactflow.campaign import CampaignError, load_campaign
 from impactflow.scene import SCHEMA, SceneError, load_scene
+from impactflow.scene.load import OMITTED_WHEN_UNSET
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENE_TEXT = (ROOT / "campaigns" / "quickstart_scene.toml").read_text()
@@ -274,7 +275,7 @@ def test_malformed_scene_files_give_a_scene_error_or_a_scene(data):
     scene = _throw(load_scene, SceneError, data, "scene.toml")
     if scene is not None:
         assert set(scene) == set(SCHEMA) and scene["projectile"]["velocity"] > 0
-        assert all(k in scene[t] for t, keys in SCHEMA.items() for k in keys if (t, k) != ("resolution", "max_memory_gb"))
+        assert all(k in scene[t] for t, keys in SCHEMA.items() for k in keys if (t, k) not in OMITTED_WHEN_UNSET)
 
 
 @settings(max_examples=700, **SETTINGS)
