@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..engine.boundary_defaults import DEFAULT_LAYERS, DEFAULT_STRENGTH
+from ..engine.neighbour_defaults import DEFAULT_NEIGHBOUR_SKIN
 from ..physics.registry import CRUSH_CURVES, EVOLUTION_MODELS, STRENGTH_MODELS
 
 #: impact speeds above this are rejected (m/s): beyond the range the Tillotson sets are fitted to
@@ -178,6 +179,9 @@ SCHEMA = {
         "soft_eos_sound_speed": Key(float, None, "m/s", "the lowest sound speed of any soft-EOS stage (default 100 m/s); "
                                     "at least 10 x sqrt(Y/rho0) of the target's strength at zero pressure",
                                     check="positive"),
+        "neighbour_skin": Key(float, None, "-", f"Verlet skin, a fraction of h: neighbour lists reach 2 (1 + skin) h and "
+                              f"are reused until a particle has moved half the skin; 0: rebuilt at every rate "
+                              f"evaluation (unset: {DEFAULT_NEIGHBOUR_SKIN:g})", check="nonnegative"),
     },
 }
 
