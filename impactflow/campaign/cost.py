@@ -20,7 +20,17 @@ def cost_estimate(camp, updates_per_s=UPDATES_PER_S):
         p = st.particles
         c = 5000.0
         v = float(np.linalg.norm(st.impact_velocity))
-        dt = job.scene["physics"]["courant"] * float(p.h.min()) / (c + 1.2 * 2.0 * v)
-        steps = STEPS_PER_COURANT * job.scene["run"]["end_time"] / dt
+        courant, t_end = job.scene["physics"]["courant"], job.scene["run"]["end_time"]
+        dt = courant * float(p.h.min()) / (c + 1.2 * 2.0 * v)
+        start = job.scene["physics"].get("soft_eos_start")
+        if start is not None and start < t_end:
+            # the late stage's soft EOS: steps at about twice its floor speed after the start (the
+            # porosity_cohesion job at alpha_0 = 1.3, 1 kPa, cppr 4 to 1 s: 32 462 steps, this gives 52 000)
+            from ..engine.late_stage import DEFAULT_SOUND_SPEED
+            c_soft = 2.0 * (job.scene["physics"].get("soft_eos_sound_speed") or DEFAULT_SOUND_SPEED)
+            dt_soft = courant * float(p.h.min()) / (2.2 * c_soft)
+            steps = STEPS_PER_COURANT * (start / dt + (t_end - start) / dt_soft)
+        else:
+            steps = STEPS_PER_COURANT * t_end / dt
         est.append(p.n * steps / updates_per_s)
     return est
