@@ -616,6 +616,11 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
         sim.external_momentum[...] = meta.get("external_momentum", 0.0)
         sim.external_work = float(meta.get("external_work", 0.0))
         sim.time, sim.dt = meta["time"], meta["dt"]
+        # P and cs of the restored state, as the uninterrupted run had them from its refresh at this output: the
+        # first step's projections (the yield return reads P) use them before any rate evaluation (they were
+        # zero, and an RZ impact restarted at 1e-4 s took 154 steps instead of 153).  The density was saved
+        # after that refresh: only the EOS is evaluated again (a summation or grad-h density is not re-solved)
+        sim._update_eos(p, sim.P, sim.cs)
         sim.stats = RunStats(steps=meta["steps"], pairs=meta["pairs"], limiting=dict(meta["limiting"]))
         t0 = meta["totals0"]
         rec = Recorder(setup, v_esc, (t0[0], np.array(t0[1]), t0[2]), p.n)

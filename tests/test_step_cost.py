@@ -149,11 +149,11 @@ def test_bench_scene_bad_input(scene_file, args, named):
     assert named in r.output
 
 
-@pytest.mark.xfail(strict=True, reason="found 2026-12-24: this RZ scene's restart is not exact without the skin either "
-                                       "(153 vs 154 steps at commit 08d4d2e, before the Verlet lists)")
 def test_rz_restart_with_reused_lists_is_the_uninterrupted_run(scene_file, run_dir, tmp_path):
     """The reused lists' reference state travels in restart.npz: an RZ impact (mirror images) stopped
-    at its first output and restarted is the uninterrupted run exactly, neighbour builds included."""
+    at its first output and restarted is the uninterrupted run exactly, neighbour builds included.
+    (It was not, with or without the skin, until the restart evaluated P and cs of the restored state:
+    the first step's yield return read P = 0, 154 steps instead of 153.)"""
     out = tmp_path / "split"
     run_scene(load_scene(scene_file), out, stop_after=1)
     with np.load(out / "restart.npz") as r:
