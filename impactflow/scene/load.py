@@ -391,7 +391,14 @@ def bytes_per_particle(s, n=None):
     b += 3 * f8 + 4 + 1                    # P, cs, mu_max; dt_min (float32), dt_crit (int8)
     b += d * f8 + f8                       # x0 (the crater diagnostics), h_cap (graded spacing)
     b += 8 + 3 * f8 + f8 + f8 + 4          # neighbour search: order, xs (3-D), hs, start, nrev
-    support = 2.0 * s["resolution"]["hdx"]
+    # the lists reach (1 + skin) of the support where they are reused (physics.neighbour_skin), and keep the
+    # state they were built for (x_ref, h_ref, h at the build: engine.neighbours.VerletReference)
+    from ..engine.neighbour_defaults import DEFAULT_NEIGHBOUR_SKIN
+    skin = s["physics"].get("neighbour_skin")
+    skin = DEFAULT_NEIGHBOUR_SKIN if skin is None else skin
+    if skin > 0:
+        b += (d + 2) * f8
+    support = 2.0 * s["resolution"]["hdx"] * (1.0 + skin)
     neighbours = (4.0 / 3.0 * math.pi if d == 3 else math.pi) * _count(support, 1.0, d)
     if n is not None:
         neighbours = min(neighbours, n)  # a smoothing length beyond the body: everything is a neighbour
