@@ -99,6 +99,9 @@ def make_report(source, outdir=None):
             why = ("one resolution, no error estimate (sweep resolution.projectile_cppr for one)"
                    if "beta_error" not in ds else "no observed order at some points (levels not monotone): "
                    "error bars are the last difference")
+            if "beta_error" in ds and np.any(ds["status"].values == "capped"):
+                why = ("capped jobs (values at the time they reached) are left out of the Richardson extrapolation; "
+                       "impactflow sweep FILE --continue runs them on")
             ax.text(0.5, 0.98, "UNCONVERGED: " + why, transform=ax.transAxes, fontsize=7, wrap=True,
                     color="tab:red", va="top", ha="center", bbox=dict(facecolor="white", alpha=0.8, lw=0))
         ax.set_xlabel("initial distention alpha_0")
