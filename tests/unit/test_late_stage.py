@@ -128,6 +128,11 @@ def test_bad_soft_eos_input_is_refused_before_any_compute():
         load_scene(scene, ["physics.soft_eos_start=0.05", "physics.soft_eos_sound_speed=5"])
     with pytest.raises(SceneError, match="physics.soft_eos_start = 0.001 s is not after the impact"):
         load_scene(scene, ["physics.soft_eos_start=0.001", "projectile.start_height=15.0"])
+    # the porous projectile (310 kg, alpha_0 2.7, aluminium 2700 kg/m^3) has radius 0.3024 x 2.7^(1/3) = 0.4211 m:
+    # from 1 m up at 7 km/s it touches at (1 - 0.4211)/7000 = 8.27e-5 s
+    with pytest.raises(SceneError, match=r"contact at t = 8.2\d*e-05 s"):
+        load_scene(scene, ["physics.soft_eos_start=8.0e-5", "projectile.start_height=1.0"])
+    load_scene(scene, ["physics.soft_eos_start=8.6e-5", "projectile.start_height=1.0"])
     with pytest.raises(SceneError, match="physics.soft_eos_start"):
         load_scene(scene, ["physics.soft_eos_start=-1"])
     with pytest.raises(SceneError, match="given without physics.soft_eos_start"):
