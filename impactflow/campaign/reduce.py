@@ -30,7 +30,7 @@ import numpy as np
 import xarray as xr
 
 from .. import __version__
-from ..diagnostics import EJECTA_VELOCITY_GRID
+from ..diagnostics import EJECTA_VELOCITY_GRID, beta_settled
 from ..io import cf
 from ..io.particles import write_netcdf
 from .provenance import provenance as environment_provenance
@@ -142,10 +142,13 @@ def reduce_campaign(camp, write=True, sweep_state="finished"):
             wall[i] = float(s.attrs["wall_time_s"])
             steps[i] = float(s.attrs["steps"])
             series[i] = (cf.seconds(s["time"]), s["beta"].values, s["ejecta_mass"].values)
+            # the run's own settling rule (diagnostics.beta_settled), with beta at 0.8 t from the series
             tol = float(s.attrs.get("beta_tolerance", 0.0) or 0.0) or DEFAULT_SETTLING_TOLERANCE
+            t_s, b_s = series[i][0], series[i][1]
+            beta_then = float(np.interp(0.8 * t_s[-1], t_s, b_s))
             change = finals["beta_change_last_fifth"][i]
             settled[i] = int(s.attrs.get("end_reason", "") == "beta_settled"
-                             or (np.isfinite(change) and abs(change) < tol and finals["beta"][i] > 1.0))
+                             or (np.isfinite(change) and beta_settled(beta_then, change, tol)))
     times = np.unique(np.round(np.concatenate([v[0] for v in series.values()]), 12)) if series else np.zeros(1)
     beta_t = np.full(shape + (times.size,), np.nan)
     ej_t = np.full(shape + (times.size,), np.nan)

@@ -48,6 +48,11 @@ def _status_record(job_dir):
         return {}
 
 
+def _no_results(state, reason):
+    """A job_record dict before any result is read."""
+    return dict(state=state, reason=reason, t_reached=None, beta=None, beta_change_last_fifth=None, end_reason=None)
+
+
 def job_record(job_dir, scene=None):
     """Where a job folder stands: a dict with
 
@@ -65,8 +70,7 @@ def job_record(job_dir, scene=None):
     """
     job_dir = Path(job_dir)
     st = _status_record(job_dir)
-    out = dict(state=st.get("state", "pending"), reason=st.get("reason", ""), t_reached=None, beta=None,
-               beta_change_last_fifth=None, end_reason=None)
+    out = _no_results(st.get("state", "pending"), st.get("reason", ""))
     summary = job_dir / "summary.nc"
     complete, ran_to = False, None
     if summary.is_file():
@@ -212,7 +216,6 @@ def job_records(camp):
     rows = []
     for job in camp.jobs:
         d = camp.job_dir(job)
-        rec = job_record(d, job.scene) if d.exists() else dict(state="pending", reason="", t_reached=None, beta=None,
-                                                               beta_change_last_fifth=None, end_reason=None)
+        rec = job_record(d, job.scene) if d.exists() else _no_results("pending", "")
         rows.append((job, rec))
     return rows
