@@ -359,6 +359,38 @@ class Recorder:
         _subset_setup(st, keep)
         return int(gone.sum()), int(np.sum(fate == dg.FATE_LANDS))
 
+    def coarsen(self, sim, factor):
+        """The coarsening lever (``resolution.coarsen_at``, engine.coarsen): the particles below the ejecta
+        surface that have not crossed it, outside the absorbing and supported layers and not driven, merge in
+        their Lagrangian cells of ``factor`` x the finest spacing.  Returns the record (dict, SI) for the log
+        and summary.nc."""
+        from .engine import coarsen
+        p, st, det = sim.p, self.setup, self.detector
+        eligible = (det.state == det.BELOW) & det.below(p.x, p.v)
+        if sim.damping is not None:
+            eligible &= sim.damping == 0.0
+        if sim.support is not None:
+            eligible &= ~np.any(sim.support != 0.0, axis=1)
+        if p.driven is not None:
+            eligible &= ~p.driven.astype(bool)
+        labels = coarsen.lattice_groups(p.extra["x0"], p.extra["spacing0"], p.mat, eligible, factor)
+        labels, n_split = coarsen.split_loose_groups(labels, p.x, p.m, p.h, p.dim)
+        n_before = p.n
+        ke = float(np.sum(0.5 * p.m * np.sum(p.v * p.v, axis=1)))
+        mass0, mom0, energy0 = sim.totals()
+        keep, heat = sim.merge_particles(labels)
+        det.state = det.state[keep]
+        self.cost.subset(keep)
+        _subset_setup(st, keep)
+        if sim.h_cap is not None:
+            st.h_cap = sim.h_cap
+        mass1, mom1, energy1 = sim.totals()
+        return dict(time=float(sim.time), factor=int(factor), particles_before=int(n_before), particles_after=int(p.n),
+                    groups=int(labels.max() + 1) if labels.size and labels.max() >= 0 else 0, groups_split=int(n_split),
+                    heat=heat, heat_share_of_kinetic=heat / ke if ke > 0.0 else 0.0,
+                    mass_change=float(mass1 - mass0), momentum_z_change=float(mom1[-1] - mom0[-1]),
+                    energy_change=float(energy1 - energy0))
+
     def record(self, sim):
         p, st, det = sim.p, self.setup, self.detector
         det.update(p.x, p.v, p.m, sim.time, p.extra.get("id"), p.mat)
@@ -379,7 +411,10 @@ class Recorder:
         # per-particle initial spacing (graded targets): h_cap = H_CAP_FACTOR x the initial h = hdx x spacing, and
         # the target particle that started nearest the impact point has st.spacing (the fine core)
         r0 = np.where(p.mat == TARGET, np.sum((p.extra.get("x0", p.x) - st.impact_point) ** 2, axis=1), np.inf)
-        sp = None if st.h_cap is None else st.spacing * st.h_cap / st.h_cap[int(np.argmin(r0))]
+        if "spacing0" in p.extra and st.h_cap is not None:  # each particle's own spacing (merged ones coarser)
+            sp = p.extra["spacing0"]
+        else:
+            sp = None if st.h_cap is None else st.spacing * st.h_cap / st.h_cap[int(np.argmin(r0))]
         depth, radius = dg.crater(p.x, p.v, p.mat == TARGET, self.v_esc, st.spacing, st.impact_point, det.gone,
                                   spacing=sp, rho=p.rho, rho_min=CRATER_RHO_FRACTION * st.materials[0].bulk_density,
                                   lining=p.mat != TARGET)
@@ -492,7 +527,7 @@ _STATE_FIELDS = ("x", "v", "m", "rho", "e", "h", "mat", "S", "D13", "alpha", "n_
                  "flaw_start", "flaw_eps", "driven", "visc_alpha")
 
 
-def _save_restart(path, sim, rec, k_out, wall_s, scene):
+def _save_restart(path, sim, rec, k_out, wall_s, scene, coarsened=None):
     arrays = {}
     for f in _STATE_FIELDS:
         a = getattr(sim.p, f)
@@ -500,6 +535,10 @@ def _save_restart(path, sim, rec, k_out, wall_s, scene):
             arrays[f"p_{f}"] = a
     arrays["p_x0"] = sim.p.extra["x0"]
     arrays["p_id"] = sim.p.extra["id"]
+    if "spacing0" in sim.p.extra:
+        arrays["p_spacing0"] = sim.p.extra["spacing0"]
+    if sim.h_cap is not None:  # merged particles (the coarsening lever) carry a combined cap
+        arrays["h_cap"] = sim.h_cap
     for k, a in sim.saved_rates().items():
         arrays[f"rate_{k}"] = a
     if sim.support is not None:
@@ -521,7 +560,7 @@ def _save_restart(path, sim, rec, k_out, wall_s, scene):
                 external_momentum=list(map(float, sim.external_momentum)), external_work=sim.external_work,
                 removed_mass=sim.removed_mass, removed_momentum=list(map(float, sim.removed_momentum)),
                 removed_energy=sim.removed_energy, removed_count=sim.removed_count,
-                soft_stages=sim.soft_stages)
+                soft_stages=sim.soft_stages, coarsened=coarsened or [])
     arrays["meta"] = np.array(json.dumps(meta))
     tmp = path.with_name(path.name + ".tmp.npz")
     np.savez(tmp, **arrays)
@@ -632,8 +671,12 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
         p.extra["x0"] = saved["p_x0"].copy()
         ids = saved["p_id"].copy() if "p_id" in saved else np.arange(p.n)
         p.extra["id"] = ids
-        if p.n != n_built:  # crossed ejecta left the computation before the restart point
+        if "p_spacing0" in saved:
+            p.extra["spacing0"] = saved["p_spacing0"].copy()
+        if p.n != n_built:  # crossed ejecta left the computation (or particles merged) before the restart point
             _subset_setup(setup, ids)
+        if "h_cap" in saved:
+            setup.h_cap = saved["h_cap"].copy()
         setup.physics.e_floor = meta["e_floor"]
     else:
         p.extra["id"] = np.arange(p.n)  # each particle's index in the initial set (crossings name it)
@@ -755,6 +798,10 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
     attrs_base["provenance"] = provenance
 
     tolerance = run.get("beta_tolerance") or 0.0
+    res = scene["resolution"]
+    coarsen_at, coarsen_factor = res.get("coarsen_at"), res.get("coarsen_factor") or 2
+    # the coarsening done (engine.coarsen): at most one, at the first output from resolution.coarsen_at on
+    coarsened = list(meta.get("coarsened", [])) if restart else []
 
     def write(k, settled=False):
         wall = wall_before + time.perf_counter() - t_wall0
@@ -763,7 +810,7 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
                      first_step_s=first_step.get("s", float("nan")), first_step_s_units="s",
                      outputs_done=k, complete=int(k == len(out_times) or settled),
                      end_reason="beta_settled" if settled else ("end_time" if k == len(out_times) else "running"),
-                     beta_tolerance=tolerance, soft_eos_stages=sim.soft_stages)
+                     beta_tolerance=tolerance, soft_eos_stages=sim.soft_stages, coarsened=coarsened)
         write_netcdf(rec.dataset(attrs), outdir / "summary.nc")
         write_netcdf(rec.crossings_dataset(v_esc), outdir / "ejecta.nc")
         if k in snapshots:  # before the restart point: a run stopped in between writes this one again
@@ -778,7 +825,7 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
             write_netcdf(snap, outdir / "snapshots" / f"snap_{k:04d}.nc")
             vtu = write_vtu(snap, outdir / "snapshots" / f"snap_{k:04d}.vtu")
             update_pvd(outdir / "snapshots.pvd", vtu, sim.time)
-        _save_restart(restart_file, sim, rec, k, wall, scene)
+        _save_restart(restart_file, sim, rec, k, wall, scene, coarsened)
         return wall
 
     if not restart:
@@ -796,6 +843,15 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
             vals = rec.record(sim)
             settled = dg.beta_settled(rec.beta_then, vals["beta_change_last_fifth"], tolerance, outputs=k + 1)
             if not settled:
+                if coarsen_at is not None and not coarsened and sim.time >= coarsen_at * (1.0 - 1e-9):
+                    c = rec.coarsen(sim, coarsen_factor)
+                    coarsened.append(c)
+                    say(f"# coarsened at t = {c['time']:.6g} s (resolution.coarsen_at, factor {c['factor']}): "
+                        f"{c['groups']} groups merged, {c['particles_before']} -> {c['particles_after']} particles "
+                        f"({c['groups_split']} groups left as they were, come apart); {c['heat']:.4g} J of relative "
+                        f"motion became heat ({100 * c['heat_share_of_kinetic']:.3g} % of the kinetic energy); "
+                        f"totals changed by mass {c['mass_change']:.3g} kg, p_z {c['momentum_z_change']:.3g} kg m/s, "
+                        f"energy {c['energy_change']:.3g} J")
                 _late_stage(sim, rec, scene["physics"], late, say)
                 if run.get("remove_crossed_ejecta"):
                     n_gone, n_land = rec.remove_crossed(sim)

@@ -955,6 +955,13 @@ class Simulation:
         self.removed_momentum += mom
         self.removed_energy += float(np.sum(m * (0.5 * np.sum(v * v, axis=1) + e)))
         self.removed_count += int(gone.sum())
+        self._keep_only(keep)
+        return keep
+
+    def _keep_only(self, keep):
+        """Subset every per-particle array (Particles, the mid-step state, rates, `_PER_PARTICLE`) to the
+        index array ``keep``; the next step builds its neighbour lists anew."""
+        p, n = self.p, self.p.n
         x_rate_is_half = self.x_rate is self.half.v
         _subset_particles(p, keep)
         _subset_particles(self.half, keep)
@@ -971,7 +978,59 @@ class Simulation:
         if self.verlet is not None:
             self.verlet = VerletReference(self.verlet.skin, keep.size, self.dim)
             self._nbr = None
-        return keep
+
+    def merge_particles(self, labels):
+        """Coarsen (engine.coarsen): each group of ``labels`` (0..G-1 per particle, -1: left as it is)
+        becomes one particle in its first member's slot, with the group's mass, momentum, total energy,
+        volume, matrix volume, damage and flaws (`coarsen.merged_state`, `coarsen.merged_flaws`); its h cap
+        is combined as h is, its soft-EOS reference density (a late stage) set so that its pressure is the
+        members' volume-weighted mean.  Mass, momentum and energy totals are unchanged.  Returns (keep, the
+        index array of the particles that remain, in the old numbering; heat J, the kinetic energy of the
+        members' relative motion that became internal energy)."""
+        from . import coarsen, late_stage
+        p = self.p
+        labels = np.asarray(labels, np.int64)
+        if labels.shape != (p.n,):
+            raise ValueError(f"merge_particles: a label per particle is needed ({p.n}; got shape {labels.shape})")
+        if not np.any(labels >= 0):
+            return np.arange(p.n), 0.0
+        dim = p.dim
+        rep, keep = coarsen.representatives(labels)
+        if np.any(p.mat[rep][labels[labels >= 0]] != p.mat[labels >= 0]):
+            raise ValueError("merge_particles: a group mixes materials")
+        vol_k = p.m / p.rho
+        P_mean = coarsen.group_sums(labels, vol_k * self.P) / coarsen.group_sums(labels, vol_k)
+        new = coarsen.merged_state(labels, p.x, p.v, p.m, p.rho, p.e, p.h, dim, S=p.S, D13=p.D13,
+                                   alpha=p.alpha, visc_alpha=p.visc_alpha)
+        # the Lagrangian records of p.extra: the initial position (centre of mass) and spacing (as h); ids stay
+        if "x0" in p.extra:
+            new["x0"] = coarsen.group_sums(labels, p.m[:, None] * p.extra["x0"]) / new["m"][:, None]
+        if "spacing0" in p.extra:
+            new["spacing0"] = coarsen.group_sums(labels, p.extra["spacing0"] ** dim) ** (1.0 / dim)
+        for name in ("x", "v", "m", "rho", "e", "h", "S", "D13", "alpha", "visc_alpha"):
+            if name in new:
+                getattr(p, name)[rep] = new[name]
+        for name in ("x0", "spacing0"):
+            if name in new:
+                p.extra[name][rep] = new[name]
+        if p.flaw_start is not None:
+            p.flaw_start, p.flaw_eps, n_act = coarsen.merged_flaws(labels, rep, p.flaw_start, p.flaw_eps,
+                                                                  p.n_active)
+            p.n_active[...] = n_act
+        if self.h_cap is not None:
+            self.h_cap[rep] = coarsen.group_sums(labels, self.h_cap ** dim) ** (1.0 / dim)
+        if self.rho_ref is not None:  # a late stage: the merged particle's pressure is its members' mean
+            c2 = self.mt.eos_params[:, 1] / self.mt.eos_params[:, 0]  # the soft rows: K0 / rho0 (m^2/s^2)
+            rr = np.empty(rep.size)
+            late_stage.soft_reference_density(np.ascontiguousarray(p.mat[rep]), c2, np.ascontiguousarray(p.rho[rep]),
+                                              None if p.alpha is None else np.ascontiguousarray(p.alpha[rep]),
+                                              np.ascontiguousarray(P_mean),
+                                              None if p.D13 is None else np.ascontiguousarray(p.D13[rep]), rr)
+            self.rho_ref[rep] = rr
+        self._keep_only(keep)
+        self._have_rates = False
+        self.refresh()
+        return keep, float(np.sum(new["heat"]))
 
     def totals(self):
         """(mass kg, momentum kg m/s, energy J) of the particles."""

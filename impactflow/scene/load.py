@@ -57,7 +57,8 @@ def load_scene(source, overrides=(), where=None, base_dir=None):
 #: keys left out of the resolved scene when not set, so that a scene that does not use them resolves to
 #: the same dict as before they existed (job ids, campaign identities and restart files stay valid)
 OMITTED_WHEN_UNSET = (("resolution", "max_memory_gb"), ("physics", "neighbour_skin"),
-                      ("run", "remove_crossed_ejecta")) + tuple(
+                      ("run", "remove_crossed_ejecta"), ("resolution", "coarsen_at"),
+                      ("resolution", "coarsen_factor")) + tuple(
     (table, key) for table in ("target", "projectile") for key in STRAIN_KEYS)
 
 
@@ -295,6 +296,38 @@ def _validate_semantics(where, s, base_dir):
     except (mats.MaterialError, ValueError) as exc:
         raise SceneError(f"{where}: target: {exc}") from None
     _check_soft_eos(where, s, target, projectile)
+    _check_coarsening(where, s)
+
+
+def _contact_time(pr):
+    """When the projectile reaches the surface (s): 0 unless projectile.start_height is given."""
+    if pr["start_height"] is None:
+        return 0.0
+    from .. import materials as mats
+    r_p = _projectile_radius(pr, mats)  # a porous projectile (projectile.alpha0): its bulk density
+    return max(0.0, (pr["start_height"] - r_p) / (pr["velocity"] * math.sin(math.radians(pr["angle"]))))
+
+
+def _check_coarsening(where, s):
+    """The coarsening lever (engine.coarsen): a time after the impact and before the end, a known factor."""
+    from ..engine.coarsen import FACTORS
+    res, run = s["resolution"], s["run"]
+    at, factor = res["coarsen_at"], res["coarsen_factor"]
+    if at is None:
+        if factor is not None:
+            raise SceneError(f"{where}: resolution.coarsen_factor = {factor} is given without resolution.coarsen_at "
+                             f"(the time of the coarsening)")
+        return
+    if factor is not None and factor not in FACTORS:
+        raise SceneError(f"{where}: resolution.coarsen_factor = {factor}: allowed values are "
+                         f"{', '.join(map(str, FACTORS))}")
+    t_contact = _contact_time(s["projectile"])
+    if not at > t_contact:
+        raise SceneError(f"{where}: resolution.coarsen_at = {at:g} s is not after the impact (contact at "
+                         f"t = {t_contact:.4g} s): the coarsening is for the late stage")
+    if not at < run["end_time"]:
+        raise SceneError(f"{where}: resolution.coarsen_at = {at:g} s is not before run.end_time = "
+                         f"{run['end_time']:g} s")
 
 
 def _check_soft_eos(where, s, target, projectile):

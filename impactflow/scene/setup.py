@@ -370,6 +370,8 @@ def build(s):
                             f"{target.porosity.crush.P_e:.4g} Pa: the deep target starts at alpha_0, not crushed")
     p = Particles.create(x, v, m, rho, 0.0, h, mat=mat)
     p.extra["x0"] = p.x.copy()
+    # each particle's initial lattice spacing (m): what the coarsening lever (engine.coarsen) bins by
+    p.extra["spacing0"] = np.concatenate([np.asarray(sp_t, float), np.full(n_p, float(dxp))])
     # outer boundary
     boundary = t["boundary"] or ("free" if t["shape"] == "sphere" else "absorbing")
     c_l = longitudinal_speed(target)
