@@ -22,13 +22,24 @@ import math
 import numpy as np
 
 
-def shell_spacings(r_inner, r_outer, s_first, ratio, s_max=math.inf):
+def crater_zone(res, r_p):
+    """(s_zone, r_zone) m of resolution.crater_zone_cppr / crater_zone_radius (projectile radius r_p m),
+    or None: grading.shell_spacings' zone."""
+    if res.get("crater_zone_cppr") is None:
+        return None
+    return r_p / res["crater_zone_cppr"], res["crater_zone_radius"] * r_p
+
+
+def shell_spacings(r_inner, r_outer, s_first, ratio, s_max=math.inf, zone=None):
     """(edges, spacings): shell k spans [edges[k], edges[k+1]] with thickness = spacing = spacings[k].
 
     Spacings are s_first * ratio^k (k = 1, 2, ...) up to s_max, exactly geometric from the core
-    outward; the remainder that makes the last edge land on r_outer is spread over the outer half
-    of the shells (their thicknesses scaled by one factor, between 1/ratio and ratio), so the fine
-    end of the grading is the same at every resolution.
+    outward.  ``zone`` = (s_zone, r_zone) m: a crater zone, where the growth stops at s_zone until the
+    shells reach r_zone and resumes from there (the resolution the late stage keeps around a crater
+    when the core's particles are merged: resolution.crater_zone_cppr, engine.coarsen).  The remainder
+    that makes the last edge land on r_outer is spread over the outer half of the shells (those past the
+    crater zone; their thicknesses scaled by one factor, between 1/ratio and ratio), so the fine end of
+    the grading is the same at every resolution.
     """
     if not ratio > 1.0:
         raise ValueError(f"grading ratio must be > 1 (got {ratio})")
@@ -37,18 +48,23 @@ def shell_spacings(r_inner, r_outer, s_first, ratio, s_max=math.inf):
     L = r_outer - r_inner
     sp = []
     s, total = s_first, 0.0
+    s_zone, r_zone = zone if zone is not None else (math.inf, r_inner)
     while True:
         s = min(s * ratio, s_max)
+        if r_inner + total < r_zone:
+            s = min(s, s_zone)
         if total + s > L:
             break
         sp.append(s)
         total += s
     gap = L - total  # 0 <= gap < next spacing
+    # the shells past the crater zone (all of them without one): only those are stretched
+    past = len(sp) - int(np.sum(r_inner + np.cumsum([0.0] + sp[:-1]) < r_zone)) if zone is not None else len(sp)
     if not sp:
         sp = [L]
     elif gap > 0.0:
         if gap > 0.5 * s:  # a last, thinner shell; else stretch the outer half
-            k = max(1, len(sp) // 2)
+            k = max(1, min(len(sp) // 2, past))
             outer = float(np.sum(sp[-k:]))
             factor = (outer + gap) / outer
             if factor > ratio and len(sp) > k:
@@ -56,7 +72,7 @@ def shell_spacings(r_inner, r_outer, s_first, ratio, s_max=math.inf):
             else:
                 sp[-k:] = [x * factor for x in sp[-k:]]
         else:
-            k = max(1, len(sp) // 2)
+            k = max(1, min(len(sp) // 2, past))
             outer = float(np.sum(sp[-k:]))
             sp[-k:] = [x * (outer + gap) / outer for x in sp[-k:]]
     sp = np.array(sp, float)
@@ -65,12 +81,12 @@ def shell_spacings(r_inner, r_outer, s_first, ratio, s_max=math.inf):
     return edges, sp
 
 
-def count_estimate(dim, R, s_fine, r_core, ratio, s_max=math.inf):
+def count_estimate(dim, R, s_fine, r_core, ratio, s_max=math.inf, zone=None):
     """Approximate particle count of `graded_half_ball` (without building it)."""
     core = (2.0 / 3.0 * math.pi * r_core ** 3 / s_fine ** 3) if dim == 3 else (0.5 * math.pi * r_core ** 2 / s_fine ** 2)
     if r_core >= R:
         return core
-    edges, sp = shell_spacings(r_core, R, s_fine, ratio, s_max)
+    edges, sp = shell_spacings(r_core, R, s_fine, ratio, s_max, zone)
     rc = 0.5 * (edges[:-1] + edges[1:])
     shells = np.sum(2.0 * math.pi * rc ** 2 / sp ** 2) if dim == 3 else np.sum(math.pi * rc / sp)
     return core + float(shells)
@@ -83,8 +99,11 @@ def _core(dim, s, r_core, lattice_fn, axisymmetric=False):
     return pts[keep]
 
 
-def graded_half_ball(dim, R, s_fine, r_core, ratio, s_max=math.inf, lattice_fn=None, seed=1, axisymmetric=False):
+def graded_half_ball(dim, R, s_fine, r_core, ratio, s_max=math.inf, lattice_fn=None, seed=1, axisymmetric=False,
+                     zone=None):
     """(x (N,dim) m, volume (N,) m^dim, spacing (N,) m) of a graded half-ball z <= 0 of radius R.
+
+    zone = (s_zone, r_zone): the shells' spacing stops growing at s_zone until r_zone (`shell_spacings`).
 
     lattice_fn(dim, dx, lo, hi) gives the core's lattice points (cubic by default).
     axisymmetric (dim 2): the meridian quarter-disc r >= 0 of an RZ run; "volume" is then each
@@ -98,7 +117,7 @@ def graded_half_ball(dim, R, s_fine, r_core, ratio, s_max=math.inf, lattice_fn=N
     core = _core(dim, s_fine, r_core, lattice_fn, axisymmetric)
     xs, vols, sps = [core], [np.full(core.shape[0], s_fine ** dim)], [np.full(core.shape[0], s_fine)]
     if r_core < R:
-        edges, sp = shell_spacings(r_core, R, s_fine, ratio, s_max)
+        edges, sp = shell_spacings(r_core, R, s_fine, ratio, s_max, zone)
         rng = np.random.default_rng(seed)
         for k, s in enumerate(sp):
             r_in, r_out = edges[k], edges[k + 1]

@@ -8,6 +8,7 @@ import math
 import os
 from pathlib import Path
 
+from .grading import crater_zone
 from .schema import (
     MAX_IMPACT_SPEED,
     SCHEMA,
@@ -58,7 +59,8 @@ def load_scene(source, overrides=(), where=None, base_dir=None):
 #: the same dict as before they existed (job ids, campaign identities and restart files stay valid)
 OMITTED_WHEN_UNSET = (("resolution", "max_memory_gb"), ("physics", "neighbour_skin"),
                       ("run", "remove_crossed_ejecta"), ("resolution", "coarsen_at"),
-                      ("resolution", "coarsen_factor")) + tuple(
+                      ("resolution", "coarsen_factor"), ("resolution", "crater_zone_cppr"),
+                      ("resolution", "crater_zone_radius")) + tuple(
     (table, key) for table in ("target", "projectile") for key in STRAIN_KEYS)
 
 
@@ -82,7 +84,7 @@ def _in_volume(volume, spacing, dim):
     return volume * _count(1.0, spacing, dim)
 
 
-def _graded_count(dim, R, s_fine, r_core, ratio, coarse, max_particles):
+def _graded_count(dim, R, s_fine, r_core, ratio, coarse, max_particles, zone=None):
     """count_estimate of a graded target, or inf where the zone is too large to list: its core alone
     above max_particles, or more shells than max_particles (each holds at least one particle) or MAX_SHELLS
     (the spacings grow by ``ratio`` per shell, to ``coarse`` or the boundary)."""
@@ -94,13 +96,15 @@ def _graded_count(dim, R, s_fine, r_core, ratio, coarse, max_particles):
     growing = math.log1p(L * (ratio - 1.0) / s_fine) / math.log(ratio)  # shells until the boundary
     if s_max < math.inf:
         growing = min(growing, math.log(s_max / s_fine) / math.log(ratio) + 1.0) + L / s_max
+    if zone is not None:
+        growing += zone[1] / zone[0]
     if not growing <= min(max_particles, MAX_SHELLS):
         return math.inf
     import numpy as np
 
     from .grading import count_estimate
     with np.errstate(all="ignore"):
-        n = count_estimate(dim, R, s_fine, r_core, ratio, s_max)
+        n = count_estimate(dim, R, s_fine, r_core, ratio, s_max, zone)
     return n if math.isfinite(n) else math.inf
 
 
@@ -224,8 +228,9 @@ def _validate_semantics(where, s, base_dir):
                 raise SceneError(f"{where}: resolution.coarse_spacing = {res['coarse_spacing']:.4g} m is below the "
                                  f"fine spacing ({dxf:.4g} m = projectile radius / projectile_cppr); the graded "
                                  f"zone's largest spacing must be at least its finest, or 0 (grow to the boundary)")
+            _check_crater_zone(where, res, r_p_eff, t["radius"])
             n_est = _graded_count(dim, t["radius"], dxf, r_core, res["grading_ratio"], res["coarse_spacing"],
-                                  res["max_particles"])
+                                  res["max_particles"], crater_zone(res, r_p_eff))
         else:
             n_est = _in_volume(target_volume(t, dim), dxf, dim)
         n_est += _count(res["projectile_cppr"], 1.0, dim) * (4.19 if dim == 3 else 3.14)
@@ -299,6 +304,26 @@ def _validate_semantics(where, s, base_dir):
     _check_coarsening(where, s)
 
 
+def _check_crater_zone(where, res, r_p, R):
+    """The crater zone (resolution.crater_zone_cppr, crater_zone_radius): both or neither, coarser than the
+    fine zone, beyond it and inside the target."""
+    c, r = res["crater_zone_cppr"], res["crater_zone_radius"]
+    if (c is None) != (r is None):
+        given, missing = ("crater_zone_cppr", "crater_zone_radius") if r is None else ("crater_zone_radius",
+                                                                                       "crater_zone_cppr")
+        raise SceneError(f"{where}: resolution.{given} is given without resolution.{missing}: the crater zone "
+                         f"needs both")
+    if c is None:
+        return
+    if not c < res["projectile_cppr"]:
+        raise SceneError(f"{where}: resolution.crater_zone_cppr = {c:g} must be below projectile_cppr = "
+                         f"{res['projectile_cppr']:g} (the crater zone is coarser than the fine zone)")
+    if not res["fine_radius"] < r < R / r_p:
+        raise SceneError(f"{where}: resolution.crater_zone_radius = {r:g} projectile radii must lie between "
+                         f"fine_radius = {res['fine_radius']:g} and the target's radius ({R / r_p:.4g} projectile "
+                         f"radii)")
+
+
 def _contact_time(pr):
     """When the projectile reaches the surface (s): 0 unless projectile.start_height is given."""
     if pr["start_height"] is None:
@@ -348,13 +373,7 @@ def _check_soft_eos(where, s, target, projectile):
         if mat.eos not in ("tillotson", "murnaghan"):
             raise SceneError(f"{where}: physics.soft_eos_start: the soft EOS replaces a solid EOS with a reference "
                              f"density (tillotson, murnaghan); {table}.material {mat.name!r} has {mat.eos!r}")
-    if pr["start_height"] is not None:
-        from .. import materials as mats
-        # a porous projectile (projectile.alpha0): _projectile_radius takes its bulk density
-        r_p = _projectile_radius(pr, mats)
-        t_contact = max(0.0, (pr["start_height"] - r_p) / (pr["velocity"] * math.sin(math.radians(pr["angle"]))))
-    else:
-        t_contact = 0.0
+    t_contact = _contact_time(pr)
     if not start > t_contact:
         raise SceneError(f"{where}: physics.soft_eos_start = {start:g} s is not after the impact (contact at "
                          f"t = {t_contact:.4g} s): the soft EOS is for the late stage, after the shock has decayed")
@@ -433,7 +452,7 @@ def particle_estimate(s):
         dxf = r_p / res["projectile_cppr"]
         if t["shape"] == "half-sphere":
             n_t = _graded_count(dim, t["radius"], dxf, res["fine_radius"] * r_p, res["grading_ratio"],
-                                res["coarse_spacing"], math.inf)
+                                res["coarse_spacing"], math.inf, crater_zone(res, r_p))
         else:
             n_t = _in_volume(target_volume(t, dim), dxf, dim)
         n_p = ball * _count(res["projectile_cppr"], 1.0, dim)

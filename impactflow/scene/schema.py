@@ -140,6 +140,13 @@ SCHEMA = {
                              "(> 1; with projectile_cppr)"),
         "coarse_spacing": Key(float, 0.0, "m", "largest spacing of the graded zone (0: grow until the boundary)",
                               check="nonnegative"),
+        "crater_zone_cppr": Key(float, None, "-", "a crater zone around the fine zone: the shells' spacing stops "
+                                "growing at projectile radius / crater_zone_cppr (below projectile_cppr) out to "
+                                "crater_zone_radius, then grows again; with coarsen_at, a fine early stage near the "
+                                "projectile and, once merged, this resolution over the whole crater (unset: none)",
+                                check="positive"),
+        "crater_zone_radius": Key(float, None, "-", "outer radius of the crater zone, in projectile radii (> "
+                                  "fine_radius; with crater_zone_cppr)", check="positive"),
         "coarsen_at": Key(float, None, "s", "the coarsening lever (engine/coarsen.py, docs/physics.md 7d): at the "
                           "first output from this time on, the fine particles merge in groups of their Lagrangian "
                           "cells (coarsen_factor x the finest spacing; mass, momentum, total energy, volume and "

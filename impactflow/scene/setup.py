@@ -31,7 +31,7 @@ from ..engine.neighbour_defaults import DEFAULT_NEIGHBOUR_SKIN
 from ..engine.particles import Particles
 from ..engine.simulation import Physics
 from ..physics.porosity import CrushCurve, StrainCompaction
-from .grading import graded_half_ball
+from .grading import crater_zone, graded_half_ball
 from .lattice import lattice
 from .schema import target_volume
 
@@ -314,10 +314,13 @@ def build(s):
         coarse = res["coarse_spacing"] if res["coarse_spacing"] > 0 else math.inf
         xt, vol_t, sp_t = graded_half_ball(dim, t["radius"], dx, r_core, res["grading_ratio"], coarse,
                                            lambda d, step, lo, hi: lattice(res["lattice"], d, step, lo, hi),
-                                           seed=run["seed"], axisymmetric=rz)
+                                           seed=run["seed"], axisymmetric=rz, zone=crater_zone(res, r_p))
         reasons.append(f"graded resolution: spacing {dx:.4g} m within {r_core:.4g} m of the impact point "
                        f"({res['fine_radius']:g} projectile radii), growing by {res['grading_ratio']:g} per shell "
-                       f"to {float(sp_t.max()):.4g} m at the boundary")
+                       f"to {float(sp_t.max()):.4g} m at the boundary"
+                       + ("" if crater_zone(res, r_p) is None else
+                          f", held at {crater_zone(res, r_p)[0]:.4g} m out to {crater_zone(res, r_p)[1]:.4g} m "
+                          f"(the crater zone, {res['crater_zone_cppr']:g} per projectile radius)"))
     else:
         xt = target_positions(t, dim, dx, res["lattice"], axisymmetric=rz)
         vol_t = np.full(xt.shape[0], dx ** dim)

@@ -54,3 +54,20 @@ def test_graded_line_spacings():
     assert np.all(np.diff(x) > 0) and x[-1] < 10.0
     assert np.allclose(sp[:20], 0.1)
     assert np.max(sp[1:] / sp[:-1]) < 1.1 * 1.1
+
+
+def test_a_crater_zone_holds_its_spacing_out_to_its_radius():
+    # fine core to 1 m at 0.05 m, growing by 1.15 to the zone's 0.2 m, held to 6 m, growing again to 20 m
+    edges, sp = shell_spacings(1.0, 20.0, 0.05, 1.15, zone=(0.2, 6.0))
+    inside = edges[1:] <= 6.0
+    held = sp[inside & (sp >= 0.2 - 1e-12)]
+    assert held.size >= 19 and np.allclose(held, 0.2)  # 0.2 m from about 2 m out to 6 m
+    assert sp[:inside.sum()].max() <= 0.2 + 1e-12 and np.all(np.diff(sp[:inside.sum()]) >= -1e-12)
+    # past 6 m it grows again by the ratio, to the boundary
+    outside = sp[~inside]
+    assert outside.max() > 1.0 and np.allclose(outside[2:6] / outside[1:5], 1.15)
+    assert edges[-1] == 20.0 and np.allclose(np.diff(edges), sp)
+    x, vol, s = graded_half_ball(2, 20.0, 0.05, 1.0, 1.15, axisymmetric=True, zone=(0.2, 6.0))
+    assert abs(x.shape[0] - count_estimate(2, 20.0, 0.05, 1.0, 1.15, zone=(0.2, 6.0)) / 2) < 0.1 * x.shape[0]
+    r = np.hypot(x[:, 0], x[:, 1])
+    assert np.allclose(s[(r > 2.5) & (r < 5.5)], 0.2)
