@@ -58,6 +58,7 @@ from .io.provenance import git_state
 from .io.provenance import provenance as environment_provenance
 from .io.vtk import update_pvd, write_vtu
 from .scene import SCHEMA
+from .scene.load import coarsen_factor
 from .scene.setup import H_CAP_FACTOR, PROJECTILE, TARGET, build
 
 SUMMARY_VARIABLES = {
@@ -799,7 +800,7 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
 
     tolerance = run.get("beta_tolerance") or 0.0
     res = scene["resolution"]
-    coarsen_at, coarsen_factor = res.get("coarsen_at"), res.get("coarsen_factor") or 2
+    coarsen_at, factor = res.get("coarsen_at"), coarsen_factor(res)
     # the coarsening done (engine.coarsen): at most one, at the first output from resolution.coarsen_at on
     coarsened = list(meta.get("coarsened", [])) if restart else []
 
@@ -843,8 +844,8 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
             vals = rec.record(sim)
             settled = dg.beta_settled(rec.beta_then, vals["beta_change_last_fifth"], tolerance, outputs=k + 1)
             if not settled:
-                if coarsen_at is not None and not coarsened and sim.time >= coarsen_at * (1.0 - 1e-9):
-                    c = rec.coarsen(sim, coarsen_factor)
+                if coarsen_at is not None and factor > 1 and not coarsened and sim.time >= coarsen_at * (1.0 - 1e-9):
+                    c = rec.coarsen(sim, factor)
                     coarsened.append(c)
                     say(f"# coarsened at t = {c['time']:.6g} s (resolution.coarsen_at, factor {c['factor']}): "
                         f"{c['groups']} groups merged, {c['particles_before']} -> {c['particles_after']} particles "

@@ -59,7 +59,7 @@ def load_scene(source, overrides=(), where=None, base_dir=None):
 #: the same dict as before they existed (job ids, campaign identities and restart files stay valid)
 OMITTED_WHEN_UNSET = (("resolution", "max_memory_gb"), ("physics", "neighbour_skin"),
                       ("run", "remove_crossed_ejecta"), ("resolution", "coarsen_at"),
-                      ("resolution", "coarsen_factor"), ("resolution", "crater_zone_cppr"),
+                      ("resolution", "coarsen_to_cppr"), ("resolution", "crater_zone_cppr"),
                       ("resolution", "crater_zone_radius")) + tuple(
     (table, key) for table in ("target", "projectile") for key in STRAIN_KEYS)
 
@@ -315,9 +315,9 @@ def _check_crater_zone(where, res, r_p, R):
                          f"needs both")
     if c is None:
         return
-    if not c < res["projectile_cppr"]:
-        raise SceneError(f"{where}: resolution.crater_zone_cppr = {c:g} must be below projectile_cppr = "
-                         f"{res['projectile_cppr']:g} (the crater zone is coarser than the fine zone)")
+    if not c <= res["projectile_cppr"]:
+        raise SceneError(f"{where}: resolution.crater_zone_cppr = {c:g} must be at most projectile_cppr = "
+                         f"{res['projectile_cppr']:g} (the crater zone is not finer than the fine zone)")
     if not res["fine_radius"] < r < R / r_p:
         raise SceneError(f"{where}: resolution.crater_zone_radius = {r:g} projectile radii must lie between "
                          f"fine_radius = {res['fine_radius']:g} and the target's radius ({R / r_p:.4g} projectile "
@@ -333,19 +333,37 @@ def _contact_time(pr):
     return max(0.0, (pr["start_height"] - r_p) / (pr["velocity"] * math.sin(math.radians(pr["angle"]))))
 
 
+def coarsen_factor(res):
+    """The coarsening's factor (new cell over the finest spacing: 1, 2 or 4) of resolution.coarsen_at and
+    coarsen_to_cppr (default projectile_cppr / 2), or None without coarsen_at."""
+    if res.get("coarsen_at") is None:
+        return None
+    to = res.get("coarsen_to_cppr")
+    if to is None:
+        return 2
+    ratio = res["projectile_cppr"] / to
+    return int(round(ratio)) if abs(ratio - round(ratio)) < 1e-3 * ratio else ratio
+
+
 def _check_coarsening(where, s):
-    """The coarsening lever (engine.coarsen): a time after the impact and before the end, a known factor."""
+    """The coarsening lever (engine.coarsen): a time after the impact and before the end, a graded or
+    projectile-resolved set-up, and a resolution after it that the lattice's cells give."""
     from ..engine.coarsen import FACTORS
     res, run = s["resolution"], s["run"]
-    at, factor = res["coarsen_at"], res["coarsen_factor"]
+    at, to = res["coarsen_at"], res["coarsen_to_cppr"]
     if at is None:
-        if factor is not None:
-            raise SceneError(f"{where}: resolution.coarsen_factor = {factor} is given without resolution.coarsen_at "
+        if to is not None:
+            raise SceneError(f"{where}: resolution.coarsen_to_cppr = {to:g} is given without resolution.coarsen_at "
                              f"(the time of the coarsening)")
         return
-    if factor is not None and factor not in FACTORS:
-        raise SceneError(f"{where}: resolution.coarsen_factor = {factor}: allowed values are "
-                         f"{', '.join(map(str, FACTORS))}")
+    if not res["projectile_cppr"] > 0:
+        raise SceneError(f"{where}: resolution.coarsen_at needs resolution.projectile_cppr > 0 (the coarsening merges "
+                         f"the cells of the lattice that the projectile's resolution sets)")
+    factor = coarsen_factor(res)
+    if factor != 1 and factor not in FACTORS:
+        raise SceneError(f"{where}: resolution.coarsen_to_cppr = {to:g}: projectile_cppr / coarsen_to_cppr = "
+                         f"{res['projectile_cppr']:g} / {to:g} must be 1, " + ", ".join(map(str, FACTORS))
+                         + "; allowed values here: " + ", ".join(f"{res['projectile_cppr'] / k:g}" for k in (1,) + FACTORS))
     t_contact = _contact_time(s["projectile"])
     if not at > t_contact:
         raise SceneError(f"{where}: resolution.coarsen_at = {at:g} s is not after the impact (contact at "

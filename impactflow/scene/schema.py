@@ -149,12 +149,13 @@ SCHEMA = {
                                   "fine_radius; with crater_zone_cppr)", check="positive"),
         "coarsen_at": Key(float, None, "s", "the coarsening lever (engine/coarsen.py, docs/physics.md 7d): at the "
                           "first output from this time on, the fine particles merge in groups of their Lagrangian "
-                          "cells (coarsen_factor x the finest spacing; mass, momentum, total energy, volume and "
-                          "matrix volume kept per group), so the late stage runs at a coarser resolution; crossed "
-                          "ejecta, particles above the ejecta surface and the boundary layers are left as they are; "
-                          "unset: off (the default)", check="positive"),
-        "coarsen_factor": Key(int, None, "-", "new cell over the finest spacing at coarsen_at: 2 (default; 4 or 8 "
-                              "particles into one in 2-D or 3-D) or 4", check="positive"),
+                          "cells (mass, momentum, total energy, volume and matrix volume kept per group), so the late "
+                          "stage runs at coarsen_to_cppr; crossed ejecta, particles above the ejecta surface and the "
+                          "boundary layers are left as they are; unset: off (the default)", check="positive"),
+        "coarsen_to_cppr": Key(float, None, "-", "the resolution after coarsen_at, in particles per projectile radius: "
+                               "projectile_cppr / coarsen_to_cppr must be 1 (nothing to merge: the coarsest level of a "
+                               "ladder), 2 (4 or 8 particles into one in 2-D or 3-D) or 4 (default: projectile_cppr / 2)",
+                               check="positive"),
         "max_particles": Key(int, 2000000, "-", "refuse scenes that would need more particles than this",
                              check="positive"),
         "max_memory_gb": Key(float, None, "GB", "refuse a run (or a sweep, before any job starts) whose estimated "

@@ -160,10 +160,19 @@ def test_bad_coarsening_input_is_refused_before_any_compute():
         load_scene(scene, ["resolution.coarsen_at=8.0e-5", "projectile.start_height=1.0"])
     with pytest.raises(SceneError, match=r"resolution.coarsen_at = 0.03 s is not before run.end_time = 0.03 s"):
         load_scene(scene, ["resolution.coarsen_at=0.03"])
-    with pytest.raises(SceneError, match=r"resolution.coarsen_factor = 3: allowed values are 2, 4"):
-        load_scene(scene, ["resolution.coarsen_at=0.01", "resolution.coarsen_factor=3"])
-    with pytest.raises(SceneError, match="resolution.coarsen_factor = 2 is given without resolution.coarsen_at"):
-        load_scene(scene, ["resolution.coarsen_factor=2"])
+    with pytest.raises(SceneError, match=r"resolution.coarsen_to_cppr = 3: projectile_cppr / coarsen_to_cppr = 4 / 3 "
+                                         r"must be 1, 2, 4; allowed values here: 4, 2, 1"):
+        load_scene(scene, ["resolution.coarsen_at=0.01", "resolution.coarsen_to_cppr=3"])
+    with pytest.raises(SceneError, match="resolution.coarsen_to_cppr = 2 is given without resolution.coarsen_at"):
+        load_scene(scene, ["resolution.coarsen_to_cppr=2"])
+    with pytest.raises(SceneError, match=r"resolution.coarsen_at needs resolution.projectile_cppr > 0"):
+        load_scene(scene, ["resolution.coarsen_at=0.01", "resolution.projectile_cppr=0", "resolution.spacing=0.2"])
+    # a ladder's levels share coarsen_to_cppr: 16 -> 4 merges by 4, 5.66 -> 2.83 by 2, 4 -> 4 not at all
+    from impactflow.scene.load import coarsen_factor
+    for cppr, to, factor in ((16.0, 4.0, 4), (5.66, 2.83, 2), (4.0, 4.0, 1)):
+        sc = load_scene(scene, ["resolution.coarsen_at=0.01", f"resolution.projectile_cppr={cppr}",
+                                f"resolution.coarsen_to_cppr={to}"])
+        assert coarsen_factor(sc["resolution"]) == factor
     with pytest.raises(SceneError, match="resolution.coarsen_at"):
         load_scene(scene, ["resolution.coarsen_at=-1"])
     # unset, the keys leave the resolved scene as it was (job ids and restart files stay valid)
@@ -176,8 +185,8 @@ def test_bad_crater_zone_input_is_refused_before_any_compute():
     scene = "campaigns/porosity_cohesion_scene.toml"
     with pytest.raises(SceneError, match="resolution.crater_zone_cppr is given without resolution.crater_zone_radius"):
         load_scene(scene, ["resolution.crater_zone_cppr=2"])
-    with pytest.raises(SceneError, match=r"resolution.crater_zone_cppr = 4 must be below projectile_cppr = 4"):
-        load_scene(scene, ["resolution.crater_zone_cppr=4", "resolution.crater_zone_radius=12"])
+    with pytest.raises(SceneError, match=r"resolution.crater_zone_cppr = 6 must be at most projectile_cppr = 4"):
+        load_scene(scene, ["resolution.crater_zone_cppr=6", "resolution.crater_zone_radius=12"])
     # the 9 m target over the porous projectile, (3 x 310 / (4 pi 2700 / 2.7))^(1/3) = 0.4198 m: 21.44 radii
     with pytest.raises(SceneError, match=r"crater_zone_radius = 30 projectile radii must lie between fine_radius = 8 "
                                          r"and the target's radius \(21.44 projectile radii\)"):
