@@ -32,6 +32,17 @@ def cost_estimate(camp, updates_per_s=None):
         factor = RZ_STEPS_PER_COURANT if rz else STEPS_PER_COURANT
         courant, t_end = job.scene["physics"]["courant"], job.scene["run"]["end_time"]
         dt = courant * float(p.h.min()) / (c + 1.2 * 2.0 * v)
+        # the coarsening lever (resolution.coarsen_at): from then on fewer particles, the fine zone's cells merged
+        # f^d into one; the steps stay those of the fine projectile, whose spread liner keeps setting the step
+        # (measured: porosity_cohesion at alpha_0 = 1.1, 100 kPa, cppr 8 merged to 4 at 10 ms, 14 095 -> 4 464)
+        from ..scene.load import coarsen_factor
+        f_c = coarsen_factor(job.scene["resolution"]) or 1
+        t_c = job.scene["resolution"].get("coarsen_at") if f_c > 1 else None
+        n_after = p.n
+        if t_c is not None:
+            sp0 = p.extra["spacing0"]
+            fine = sp0 < 0.75 * f_c * float(sp0.min())
+            n_after = p.n - float(np.sum(fine)) * (1.0 - 1.0 / f_c ** p.dim)
         start = job.scene["physics"].get("soft_eos_start")
         if start is not None and start < t_end:
             # the late stage's soft EOS: steps at about twice its floor speed after the start (the
@@ -39,8 +50,13 @@ def cost_estimate(camp, updates_per_s=None):
             from ..engine.late_stage import DEFAULT_SOUND_SPEED
             c_soft = 2.0 * (job.scene["physics"].get("soft_eos_sound_speed") or DEFAULT_SOUND_SPEED)
             dt_soft = courant * float(p.h.min()) / (2.2 * c_soft)
-            steps = factor * (start / dt + (t_end - start) / dt_soft)
+            def steps_to(t):
+                return factor * (min(t, start) / dt + max(t - start, 0.0) / dt_soft)
         else:
-            steps = factor * t_end / dt
-        est.append(p.n * steps / rate)
+            def steps_to(t):
+                return factor * t / dt
+        if t_c is None:
+            est.append(p.n * steps_to(t_end) / rate)
+        else:
+            est.append((p.n * steps_to(t_c) + n_after * (steps_to(t_end) - steps_to(t_c))) / rate)
     return est
