@@ -376,6 +376,8 @@ class Recorder:
             eligible &= ~p.driven.astype(bool)
         labels = coarsen.lattice_groups(p.extra["x0"], p.extra["spacing0"], p.mat, eligible, factor)
         labels, n_split = coarsen.split_loose_groups(labels, p.x, p.m, p.h, p.dim)
+        n_lagrangian = int(labels.max()) + 1 if labels.size and labels.max() >= 0 else 0
+        labels = coarsen.proximity_groups(p.x, p.extra["spacing0"], p.mat, eligible, factor, labels)
         n_before = p.n
         ke = float(np.sum(0.5 * p.m * np.sum(p.v * p.v, axis=1)))
         mass0, mom0, energy0 = sim.totals()
@@ -388,6 +390,7 @@ class Recorder:
         mass1, mom1, energy1 = sim.totals()
         return dict(time=float(sim.time), factor=int(factor), particles_before=int(n_before), particles_after=int(p.n),
                     groups=int(labels.max() + 1) if labels.size and labels.max() >= 0 else 0, groups_split=int(n_split),
+                    groups_by_position=(int(labels.max() + 1) if labels.size and labels.max() >= 0 else 0) - n_lagrangian,
                     heat=heat, heat_share_of_kinetic=heat / ke if ke > 0.0 else 0.0,
                     mass_change=float(mass1 - mass0), momentum_z_change=float(mom1[-1] - mom0[-1]),
                     energy_change=float(energy1 - energy0))
@@ -849,7 +852,8 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
                     coarsened.append(c)
                     say(f"# coarsened at t = {c['time']:.6g} s (resolution.coarsen_at, factor {c['factor']}): "
                         f"{c['groups']} groups merged, {c['particles_before']} -> {c['particles_after']} particles "
-                        f"({c['groups_split']} groups left as they were, come apart); {c['heat']:.4g} J of relative "
+                        f"({c['groups_split']} Lagrangian groups had come apart; {c['groups_by_position']} groups by "
+                        f"present position); {c['heat']:.4g} J of relative "
                         f"motion became heat ({100 * c['heat_share_of_kinetic']:.3g} % of the kinetic energy); "
                         f"totals changed by mass {c['mass_change']:.3g} kg, p_z {c['momentum_z_change']:.3g} kg m/s, "
                         f"energy {c['energy_change']:.3g} J")

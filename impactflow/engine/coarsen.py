@@ -22,7 +22,10 @@ What is left as it is: particles that have crossed the ejecta surface or are abo
 absorbing layer or the supported boundary, prescribed (driven) particles, particles whose initial spacing
 is already at least SPACING_SHARE x the new cell (the outer, coarser shells), and the members of a group
 that has come apart (a member farther than COMPACT_RADIUS merged smoothing lengths from the group's centre
-of mass).  The functions here are pure numpy; `engine.simulation.Simulation.merge_particles` applies them.
+of mass) unless a second pass (`proximity_groups`) finds them together in a cell of their present positions:
+at 10 ms the crater's lining has been sheared out of its Lagrangian cells (porosity_cohesion at cppr 16, fine
+zone 4 radii: 1 296 of its fine particles, against 163 groups merged) but is still a continuum.  The functions
+here are pure numpy; `engine.simulation.Simulation.merge_particles` applies them.
 """
 from __future__ import annotations
 
@@ -63,6 +66,33 @@ def lattice_groups(x0, spacing0, mat, eligible, factor):
         inverse = inverse.reshape(-1)
         grouped = counts[inverse] >= 2
         # labels numbered densely over the cells that are groups
+        cells = np.flatnonzero(counts >= 2)
+        renumber = np.full(counts.size, -1, np.int64)
+        renumber[cells] = next_label + np.arange(cells.size)
+        labels[idx[grouped]] = renumber[inverse[grouped]]
+        next_label += cells.size
+    return labels
+
+
+def proximity_groups(x, spacing0, mat, eligible, factor, labels):
+    """``labels`` extended by a second, Eulerian pass: the ``eligible`` particles still unmerged (label -1, initial
+    spacing below SPACING_SHARE x the cell) grouped by their *present* positions ``x`` (N, d) m, per material, on
+    cells of factor x the material's finest initial spacing (the origin at 0: RZ's axis and the surface).  This
+    merges what the flow has sheared out of its Lagrangian cells but keeps together (a crater's lining, the
+    projectile's liner); a cell with a single such particle is not a group.  Members of one cell are within a
+    cell diagonal of each other."""
+    labels = np.array(labels, np.int64)
+    next_label = int(labels.max()) + 1 if labels.size and labels.max() >= 0 else 0
+    for k in np.unique(mat):
+        of_mat = mat == k
+        cell = factor * float(spacing0[of_mat].min())
+        idx = np.flatnonzero(of_mat & eligible & (labels < 0) & (spacing0 < SPACING_SHARE * cell))
+        if idx.size < 2:
+            continue
+        key = np.floor(x[idx] / cell).astype(np.int64)
+        _, inverse, counts = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+        inverse = inverse.reshape(-1)
+        grouped = counts[inverse] >= 2
         cells = np.flatnonzero(counts >= 2)
         renumber = np.full(counts.size, -1, np.int64)
         renumber[cells] = next_label + np.arange(cells.size)

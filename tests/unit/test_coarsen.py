@@ -194,3 +194,19 @@ def test_bad_crater_zone_input_is_refused_before_any_compute():
     sc = load_scene(scene, ["resolution.projectile_cppr=8", "resolution.crater_zone_cppr=4",
                             "resolution.crater_zone_radius=16"])
     assert sc["resolution"]["crater_zone_cppr"] == 4.0 and "crater_zone_cppr" not in load_scene(scene)["resolution"]
+
+
+def test_proximity_groups_merge_what_the_flow_sheared_apart_but_keeps_together():
+    # four particles that started far apart (their Lagrangian groups came apart) now share one 0.2 m cell,
+    # a fifth is alone in its cell, a sixth is another material, a seventh was merged already
+    x = np.array([[0.01, -0.01], [0.15, -0.05], [0.05, -0.19], [0.18, -0.18], [0.5, -0.5], [0.1, -0.1],
+                  [0.12, -0.12]])
+    sp = np.full(7, 0.1)
+    mat = np.array([0, 0, 0, 0, 0, 1, 0])
+    labels = np.array([-1, -1, -1, -1, -1, -1, 0])
+    out = coarsen.proximity_groups(x, sp, mat, np.ones(7, bool), 2, labels)
+    assert list(out) == [1, 1, 1, 1, -1, -1, 0]
+    # ineligible particles (crossed ejecta) stay out
+    elig = np.ones(7, bool)
+    elig[:3] = False
+    assert list(coarsen.proximity_groups(x, sp, mat, elig, 2, labels)) == [-1, -1, -1, -1, -1, -1, 0]
