@@ -33,8 +33,8 @@ def cost_estimate(camp, updates_per_s=None):
         courant, t_end = job.scene["physics"]["courant"], job.scene["run"]["end_time"]
         dt = courant * float(p.h.min()) / (c + 1.2 * 2.0 * v)
         # the coarsening lever (resolution.coarsen_at): from then on fewer particles, the fine zone's cells merged
-        # f^d into one; the steps stay those of the fine projectile, whose spread liner keeps setting the step
-        # (measured: porosity_cohesion at alpha_0 = 1.1, 100 kPa, cppr 8 merged to 4 at 10 ms, 14 095 -> 4 464)
+        # f^d into one, at f times the step (measured: porosity_cohesion at alpha_0 = 1.1, 100 kPa, cppr 8 merged to
+        # 4 at 10 ms, 14 095 -> 4 286 particles, the step from 1.2e-6 to 2.0-2.5e-6 s, a cppr-4 run's)
         from ..scene.load import coarsen_factor
         f_c = coarsen_factor(job.scene["resolution"]) or 1
         t_c = job.scene["resolution"].get("coarsen_at") if f_c > 1 else None
@@ -58,5 +58,5 @@ def cost_estimate(camp, updates_per_s=None):
         if t_c is None:
             est.append(p.n * steps_to(t_end) / rate)
         else:
-            est.append((p.n * steps_to(t_c) + n_after * (steps_to(t_end) - steps_to(t_c))) / rate)
+            est.append((p.n * steps_to(t_c) + n_after * (steps_to(t_end) - steps_to(t_c)) / f_c) / rate)
     return est
