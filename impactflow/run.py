@@ -378,6 +378,7 @@ class Recorder:
         labels, n_split = coarsen.split_loose_groups(labels, p.x, p.m, p.h, p.dim)
         n_lagrangian = int(labels.max()) + 1 if labels.size and labels.max() >= 0 else 0
         labels = coarsen.proximity_groups(p.x, p.extra["spacing0"], p.mat, eligible, factor, labels)
+        labels = coarsen.attach_singles(p.x, p.m, p.extra["spacing0"], p.mat, eligible, factor, labels)
         n_before = p.n
         ke = float(np.sum(0.5 * p.m * np.sum(p.v * p.v, axis=1)))
         mass0, mom0, energy0 = sim.totals()

@@ -22,7 +22,8 @@ What is left as it is: particles that have crossed the ejecta surface or are abo
 absorbing layer or the supported boundary, prescribed (driven) particles, particles whose initial spacing
 is already at least SPACING_SHARE x the new cell (the outer, coarser shells), and the members of a group
 that has come apart (a member farther than COMPACT_RADIUS merged smoothing lengths from the group's centre
-of mass) unless a second pass (`proximity_groups`) finds them together in a cell of their present positions:
+of mass) unless a second pass (`proximity_groups`) finds them together in a cell of their present positions
+(a particle still alone then joins the nearest group within a cell: `attach_singles`):
 at 10 ms the crater's lining has been sheared out of its Lagrangian cells (porosity_cohesion at cppr 16, fine
 zone 4 radii: 1 296 of its fine particles, against 163 groups merged) but is still a continuum.  The functions
 here are pure numpy; `engine.simulation.Simulation.merge_particles` applies them.
@@ -36,7 +37,7 @@ SPACING_SHARE = 0.75
 #: a group merges only while every member is within this many merged smoothing lengths of its centre of mass
 COMPACT_RADIUS = 1.0
 #: the coarsening factors allowed (new cell / finest spacing)
-FACTORS = (2, 4)
+FACTORS = (2, 4, 8)
 
 
 def lattice_groups(x0, spacing0, mat, eligible, factor):
@@ -98,6 +99,36 @@ def proximity_groups(x, spacing0, mat, eligible, factor, labels):
         renumber[cells] = next_label + np.arange(cells.size)
         labels[idx[grouped]] = renumber[inverse[grouped]]
         next_label += cells.size
+    return labels
+
+
+def attach_singles(x, m, spacing0, mat, eligible, factor, labels):
+    """``labels`` with each ``eligible`` particle still alone after both passes (label -1, initial spacing below
+    SPACING_SHARE x the cell) added to the group of its material whose centre of mass (positions x m, masses
+    m kg) is nearest, if that lies within one cell (factor x the material's finest initial spacing).  A fine
+    particle left alone keeps its fine smoothing length and with it the fine time step for the rest of the run
+    (the projectile's liner at cppr 16 kept the step at 7.4e-7 s, a third of a cppr-4 run's)."""
+    labels = np.array(labels, np.int64)
+    sel = labels >= 0
+    if not sel.any():
+        return labels
+    mass = group_sums(labels, m)
+    centre = group_sums(labels, m[:, None] * x) / mass[:, None]
+    g_mat = np.full(mass.size, -1, np.int64)
+    g_mat[labels[sel]] = mat[sel]
+    for k in np.unique(mat):
+        of_mat = mat == k
+        cell = factor * float(spacing0[of_mat].min())
+        lone = np.flatnonzero(of_mat & eligible & (labels < 0) & (spacing0 < SPACING_SHARE * cell))
+        groups = np.flatnonzero(g_mat == k)
+        if lone.size == 0 or groups.size == 0:
+            continue
+        for a in range(0, lone.size, 256):
+            i = lone[a:a + 256]
+            d2 = np.sum((x[i, None, :] - centre[None, groups, :]) ** 2, axis=2)
+            j = np.argmin(d2, axis=1)
+            near = d2[np.arange(i.size), j] <= cell * cell
+            labels[i[near]] = groups[j[near]]
     return labels
 
 

@@ -154,7 +154,7 @@ SCHEMA = {
                           "boundary layers are left as they are; unset: off (the default)", check="positive"),
         "coarsen_to_cppr": Key(float, None, "-", "the resolution after coarsen_at, in particles per projectile radius: "
                                "projectile_cppr / coarsen_to_cppr must be 1 (nothing to merge: the coarsest level of a "
-                               "ladder), 2 (4 or 8 particles into one in 2-D or 3-D) or 4 (default: projectile_cppr / 2)",
+                               "ladder), 2 (4 or 8 particles into one in 2-D or 3-D), 4 or 8 (default: projectile_cppr / 2)",
                                check="positive"),
         "max_particles": Key(int, 2000000, "-", "refuse scenes that would need more particles than this",
                              check="positive"),

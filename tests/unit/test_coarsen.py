@@ -50,6 +50,17 @@ def test_lattice_groups_leave_coarse_ineligible_and_lonely_particles_alone():
         coarsen.lattice_groups(x0, sp, np.zeros(n, np.int64), np.ones(n, bool), 3)
 
 
+def test_a_particle_left_alone_joins_the_nearest_group_within_a_cell():
+    # a group of two at (0.05, -0.05) and (0.15, -0.05) (centre (0.1, -0.05)); a lone particle 0.15 m away joins it,
+    # one 0.5 m away (beyond the 0.2 m cell) and one of another material stay alone
+    x = np.array([[0.05, -0.05], [0.15, -0.05], [0.25, -0.05], [0.6, -0.05], [0.12, -0.06]])
+    m = np.ones(5)
+    mat = np.array([0, 0, 0, 0, 1])
+    labels = np.array([0, 0, -1, -1, -1])
+    out = coarsen.attach_singles(x, m, np.full(5, 0.1), mat, np.ones(5, bool), 2, labels)
+    assert list(out) == [0, 0, 0, -1, -1]
+
+
 def test_merged_state_against_hand_values():
     # two particles, one group: m = 1 and 3 kg, rho 1000 and 1500 kg/m^3, alpha 1.5 and 1.2, v (0, 2) and (1, 0)
     labels = np.array([0, 0])
@@ -161,7 +172,7 @@ def test_bad_coarsening_input_is_refused_before_any_compute():
     with pytest.raises(SceneError, match=r"resolution.coarsen_at = 0.03 s is not before run.end_time = 0.03 s"):
         load_scene(scene, ["resolution.coarsen_at=0.03"])
     with pytest.raises(SceneError, match=r"resolution.coarsen_to_cppr = 3: projectile_cppr / coarsen_to_cppr = 4 / 3 "
-                                         r"must be 1, 2, 4; allowed values here: 4, 2, 1"):
+                                         r"must be 1, 2, 4, 8; allowed values here: 4, 2, 1, 0.5"):
         load_scene(scene, ["resolution.coarsen_at=0.01", "resolution.coarsen_to_cppr=3"])
     with pytest.raises(SceneError, match="resolution.coarsen_to_cppr = 2 is given without resolution.coarsen_at"):
         load_scene(scene, ["resolution.coarsen_to_cppr=2"])
