@@ -62,17 +62,21 @@ def lattice_groups(x0, spacing0, mat, eligible, factor):
         finest = np.flatnonzero(of_mat & (spacing0 <= s * (1.0 + 1e-9)))
         origin = x0[finest].min(axis=0) - 0.5 * s
         origin[-1] = x0[finest, -1].max() + 0.5 * s  # the top layer sits s/2 below the top
-        key = np.floor((x0[idx] - origin) / cell).astype(np.int64)
-        _, inverse, counts = np.unique(key, axis=0, return_inverse=True, return_counts=True)
-        inverse = inverse.reshape(-1)
-        grouped = counts[inverse] >= 2
-        # labels numbered densely over the cells that are groups
-        cells = np.flatnonzero(counts >= 2)
-        renumber = np.full(counts.size, -1, np.int64)
-        renumber[cells] = next_label + np.arange(cells.size)
-        labels[idx[grouped]] = renumber[inverse[grouped]]
-        next_label += cells.size
+        next_label = _label_cells(np.floor((x0[idx] - origin) / cell).astype(np.int64), idx, labels, next_label)
     return labels
+
+
+def _label_cells(key, idx, labels, next_label):
+    """Label the particles ``idx`` by their cell ``key`` (M, d) ints, in place: each cell with two or more members
+    is a group, numbered densely from next_label.  Returns the next free label."""
+    _, inverse, counts = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+    inverse = inverse.reshape(-1)
+    grouped = counts[inverse] >= 2
+    cells = np.flatnonzero(counts >= 2)
+    renumber = np.full(counts.size, -1, np.int64)
+    renumber[cells] = next_label + np.arange(cells.size)
+    labels[idx[grouped]] = renumber[inverse[grouped]]
+    return next_label + cells.size
 
 
 def proximity_groups(x, spacing0, mat, eligible, factor, labels):
@@ -90,15 +94,7 @@ def proximity_groups(x, spacing0, mat, eligible, factor, labels):
         idx = np.flatnonzero(of_mat & eligible & (labels < 0) & (spacing0 < SPACING_SHARE * cell))
         if idx.size < 2:
             continue
-        key = np.floor(x[idx] / cell).astype(np.int64)
-        _, inverse, counts = np.unique(key, axis=0, return_inverse=True, return_counts=True)
-        inverse = inverse.reshape(-1)
-        grouped = counts[inverse] >= 2
-        cells = np.flatnonzero(counts >= 2)
-        renumber = np.full(counts.size, -1, np.int64)
-        renumber[cells] = next_label + np.arange(cells.size)
-        labels[idx[grouped]] = renumber[inverse[grouped]]
-        next_label += cells.size
+        next_label = _label_cells(np.floor(x[idx] / cell).astype(np.int64), idx, labels, next_label)
     return labels
 
 
