@@ -678,6 +678,8 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
         p.extra["id"] = ids
         if "p_spacing0" in saved:
             p.extra["spacing0"] = saved["p_spacing0"].copy()
+        else:  # a restart file from before the coarsening lever: nothing was merged, the ids name the spacings
+            p.extra["spacing0"] = p.extra["spacing0"][ids]
         if p.n != n_built:  # crossed ejecta left the computation (or particles merged) before the restart point
             _subset_setup(setup, ids)
         if "h_cap" in saved:
