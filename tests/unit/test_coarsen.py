@@ -221,3 +221,21 @@ def test_proximity_groups_merge_what_the_flow_sheared_apart_but_keeps_together()
     elig = np.ones(7, bool)
     elig[:3] = False
     assert list(coarsen.proximity_groups(x, sp, mat, elig, 2, labels)) == [-1, -1, -1, -1, -1, -1, 0]
+
+
+def test_the_cost_estimate_counts_the_coarse_late_stage():
+    """sweep --dry-run: after coarsen_at the job costs the merged particle count at the coarse step, so a cppr-8
+    job merged to 4 at 10 ms costs more than cppr 4 throughout and much less than cppr 8 throughout."""
+    from types import SimpleNamespace
+
+    from impactflow.campaign.cost import cost_estimate
+    from impactflow.scene import load_scene
+    common = ["target.alpha0=1.1", "target.cohesion=100000.0", "resolution.fine_radius=16.0", "run.end_time=0.2"]
+    cost = {}
+    for name, extra in (("fine", ["resolution.projectile_cppr=8.0"]),
+                        ("coarsened", ["resolution.projectile_cppr=8.0", "resolution.coarsen_at=0.01"]),
+                        ("coarse", ["resolution.projectile_cppr=4.0"])):
+        sc = load_scene("campaigns/porosity_cohesion_scene.toml", common + extra)
+        cost[name] = cost_estimate(SimpleNamespace(jobs=[SimpleNamespace(scene=sc)]))[0]
+    # measured (docs/performance.md): 1 731 / 388 / 213 s of wall
+    assert cost["coarse"] < cost["coarsened"] < 0.5 * cost["fine"]
