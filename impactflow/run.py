@@ -376,7 +376,7 @@ class Recorder:
             eligible &= ~p.driven.astype(bool)
         labels = coarsen.lattice_groups(p.extra["x0"], p.extra["spacing0"], p.mat, eligible, factor)
         labels, n_split = coarsen.split_loose_groups(labels, p.x, p.m, p.h, p.dim)
-        n_lagrangian = int(labels.max()) + 1 if labels.size and labels.max() >= 0 else 0
+        n_lagrangian = coarsen.group_count(labels)
         labels = coarsen.proximity_groups(p.x, p.extra["spacing0"], p.mat, eligible, factor, labels)
         labels = coarsen.attach_singles(p.x, p.m, p.extra["spacing0"], p.mat, eligible, factor, labels)
         n_before = p.n
@@ -390,8 +390,8 @@ class Recorder:
             st.h_cap = sim.h_cap
         mass1, mom1, energy1 = sim.totals()
         return dict(time=float(sim.time), factor=int(factor), particles_before=int(n_before), particles_after=int(p.n),
-                    groups=int(labels.max() + 1) if labels.size and labels.max() >= 0 else 0, groups_split=int(n_split),
-                    groups_by_position=(int(labels.max() + 1) if labels.size and labels.max() >= 0 else 0) - n_lagrangian,
+                    groups=coarsen.group_count(labels), groups_split=int(n_split),
+                    groups_by_position=coarsen.group_count(labels) - n_lagrangian,
                     heat=heat, heat_share_of_kinetic=heat / ke if ke > 0.0 else 0.0,
                     mass_change=float(mass1 - mass0), momentum_z_change=float(mom1[-1] - mom0[-1]),
                     energy_change=float(energy1 - energy0))

@@ -20,6 +20,7 @@ RZ_STEPS_PER_COURANT = 1.0
 def cost_estimate(camp, updates_per_s=None):
     """Rough cost per job (core-s) from particle count x estimated steps / measured update rate, to
     run.end_time (a job that settles first, run.beta_tolerance, costs less)."""
+    from ..scene.load import coarsen_factor
     from ..scene.setup import build
     est = []
     for job in camp.jobs:
@@ -35,7 +36,6 @@ def cost_estimate(camp, updates_per_s=None):
         # the coarsening lever (resolution.coarsen_at): from then on fewer particles, the fine zone's cells merged
         # f^d into one, at f times the step (measured: porosity_cohesion at alpha_0 = 1.1, 100 kPa, cppr 8 merged to
         # 4 at 10 ms, 14 095 -> 4 286 particles, the step from 1.2e-6 to 2.0-2.5e-6 s, a cppr-4 run's)
-        from ..scene.load import coarsen_factor
         f_c = coarsen_factor(job.scene["resolution"]) or 1
         t_c = job.scene["resolution"].get("coarsen_at") if f_c > 1 else None
         n_after = p.n

@@ -87,7 +87,7 @@ def proximity_groups(x, spacing0, mat, eligible, factor, labels):
     projectile's liner); a cell with a single such particle is not a group.  Members of one cell are within a
     cell diagonal of each other."""
     labels = np.array(labels, np.int64)
-    next_label = int(labels.max()) + 1 if labels.size and labels.max() >= 0 else 0
+    next_label = group_count(labels)
     for k in np.unique(mat):
         of_mat = mat == k
         cell = factor * float(spacing0[of_mat].min())
@@ -128,10 +128,15 @@ def attach_singles(x, m, spacing0, mat, eligible, factor, labels):
     return labels
 
 
+def group_count(labels):
+    """How many groups ``labels`` (0..G-1 per particle, -1: none) name: G."""
+    return int(labels.max()) + 1 if labels.size and labels.max() >= 0 else 0
+
+
 def group_sums(labels, values):
     """Per group (labels 0..G-1, -1 ignored): the sum of ``values`` (N,) or (N, k) over the members."""
     sel = labels >= 0
-    g = int(labels.max()) + 1 if sel.any() else 0
+    g = group_count(labels)
     values = np.asarray(values, float)
     if values.ndim == 1:
         return np.bincount(labels[sel], weights=values[sel], minlength=g)
@@ -170,7 +175,7 @@ def representatives(labels):
     sorted indices of the particles that remain (those not merged and each group's representative)."""
     n = labels.size
     sel = labels >= 0
-    g = int(labels.max()) + 1 if sel.any() else 0
+    g = group_count(labels)
     rep = np.full(g, n, np.int64)
     np.minimum.at(rep, labels[sel], np.flatnonzero(sel))
     keep = np.sort(np.concatenate([np.flatnonzero(~sel), rep]))

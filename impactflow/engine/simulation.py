@@ -998,8 +998,7 @@ class Simulation:
         rep, keep = coarsen.representatives(labels)
         if np.any(p.mat[rep][labels[labels >= 0]] != p.mat[labels >= 0]):
             raise ValueError("merge_particles: a group mixes materials")
-        vol_k = p.m / p.rho
-        P_mean = coarsen.group_sums(labels, vol_k * self.P) / coarsen.group_sums(labels, vol_k)
+        vol_k = p.m / p.rho  # the members' volumes, before the merged state overwrites the representatives
         new = coarsen.merged_state(labels, p.x, p.v, p.m, p.rho, p.e, p.h, dim, S=p.S, D13=p.D13,
                                    alpha=p.alpha, visc_alpha=p.visc_alpha)
         # the Lagrangian records of p.extra: the initial position (centre of mass) and spacing (as h); ids stay
@@ -1020,6 +1019,7 @@ class Simulation:
         if self.h_cap is not None:
             self.h_cap[rep] = coarsen.group_sums(labels, self.h_cap ** dim) ** (1.0 / dim)
         if self.rho_ref is not None:  # a late stage: the merged particle's pressure is its members' mean
+            P_mean = coarsen.group_sums(labels, vol_k * self.P) / coarsen.group_sums(labels, vol_k)
             c2 = self.mt.eos_params[:, 1] / self.mt.eos_params[:, 0]  # the soft rows: K0 / rho0 (m^2/s^2)
             rr = np.empty(rep.size)
             late_stage.soft_reference_density(np.ascontiguousarray(p.mat[rep]), c2, np.ascontiguousarray(p.rho[rep]),

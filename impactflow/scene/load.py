@@ -334,7 +334,7 @@ def _contact_time(pr):
 
 
 def coarsen_factor(res):
-    """The coarsening's factor (new cell over the finest spacing: 1, 2 or 4) of resolution.coarsen_at and
+    """The coarsening's factor (new cell over the finest spacing: 1, 2, 4 or 8) of resolution.coarsen_at and
     coarsen_to_cppr (default projectile_cppr / 2), or None without coarsen_at."""
     if res.get("coarsen_at") is None:
         return None
@@ -343,6 +343,14 @@ def coarsen_factor(res):
         return 2
     ratio = res["projectile_cppr"] / to
     return int(round(ratio)) if abs(ratio - round(ratio)) < 1e-3 * ratio else ratio
+
+
+def _check_after_contact(where, dotted, t, pr, why):
+    """A late-stage time ``t`` (s) of key ``dotted`` must come after the projectile (table ``pr``) touches."""
+    t_contact = _contact_time(pr)
+    if not t > t_contact:
+        raise SceneError(f"{where}: {dotted} = {t:g} s is not after the impact (contact at t = {t_contact:.4g} s): "
+                         f"{why}")
 
 
 def _check_coarsening(where, s):
@@ -364,10 +372,7 @@ def _check_coarsening(where, s):
         raise SceneError(f"{where}: resolution.coarsen_to_cppr = {to:g}: projectile_cppr / coarsen_to_cppr = "
                          f"{res['projectile_cppr']:g} / {to:g} must be 1, " + ", ".join(map(str, FACTORS))
                          + "; allowed values here: " + ", ".join(f"{res['projectile_cppr'] / k:g}" for k in (1,) + FACTORS))
-    t_contact = _contact_time(s["projectile"])
-    if not at > t_contact:
-        raise SceneError(f"{where}: resolution.coarsen_at = {at:g} s is not after the impact (contact at "
-                         f"t = {t_contact:.4g} s): the coarsening is for the late stage")
+    _check_after_contact(where, "resolution.coarsen_at", at, s["projectile"], "the coarsening is for the late stage")
     if not at < run["end_time"]:
         raise SceneError(f"{where}: resolution.coarsen_at = {at:g} s is not before run.end_time = "
                          f"{run['end_time']:g} s")
@@ -391,10 +396,8 @@ def _check_soft_eos(where, s, target, projectile):
         if mat.eos not in ("tillotson", "murnaghan"):
             raise SceneError(f"{where}: physics.soft_eos_start: the soft EOS replaces a solid EOS with a reference "
                              f"density (tillotson, murnaghan); {table}.material {mat.name!r} has {mat.eos!r}")
-    t_contact = _contact_time(pr)
-    if not start > t_contact:
-        raise SceneError(f"{where}: physics.soft_eos_start = {start:g} s is not after the impact (contact at "
-                         f"t = {t_contact:.4g} s): the soft EOS is for the late stage, after the shock has decayed")
+    _check_after_contact(where, "physics.soft_eos_start", start, pr,
+                         "the soft EOS is for the late stage, after the shock has decayed")
     y0 = 0.0
     if getattr(target, "has_strength", False):
         if getattr(target, "strength_model", "von_mises") == "collins":
