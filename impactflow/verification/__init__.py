@@ -10,6 +10,7 @@ from . import (  # noqa: F401
     gravity_column,
     noh,
     noh_rz,
+    oblique_jet,
     rings,
     sedov,
     sod,
