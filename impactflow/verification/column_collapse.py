@@ -41,12 +41,12 @@ from ..engine.simulation import Physics, Simulation
 from ..materials import murnaghan
 from ..scene.lattice import lattice
 from ..scene.setup import lithostatic_density
-from .common import finish
+from .common import finish, gas_core_physics
 from .registry import register
 
 DEFAULTS = dict(resolution=40, aspect=0.5, width=0.2, friction=0.6, gravity=9.81, sound_speed=20.0,
                 rho0=2000.0, wall_layers=3, runout_factor=3.0, t_end=8.0, hdx=1.3, courant=0.3,
-                av_alpha=1.0, av_beta=2.0)
+                av_alpha=1.0, av_beta=2.0, av_switch=False, av_switch_solids=False, av_alpha_min=0.1, balsara=False)
 
 
 def friction_angle(mu):
@@ -120,7 +120,7 @@ def run(params):
     p = Particles.create(x, np.zeros_like(x), rho * dx * dx, rho, 0.0, params["hdx"] * dx)
     p.driven = driven
     phys = Physics(dim=2, strength=True, courant=params["courant"], gravity=g, particle_spacing=dx,
-                   av_alpha=params["av_alpha"], av_beta=params["av_beta"])
+                   av_alpha=params["av_alpha"], av_beta=params["av_beta"], **gas_core_physics(params))
     sim = Simulation(p, [mat], phys, v_drive=np.zeros_like(x))
     t_unit = math.sqrt(H0 / g)
     sim.run(params["t_end"] * t_unit)

@@ -35,3 +35,19 @@ def test_column_runout_at_60_across_lies_within_lube_2005():
     assert a["final_speed_ratio"] < 0.05
     assert abs(a["runout"] - 0.6) < 0.06
     assert math.degrees(math.atan(0.6)) - 6.0 < a["slope_deg"] < math.degrees(math.atan(0.6)) + 3.0
+
+
+@pytest.mark.slow  # 75 s alone (1 187 particles, 19 206 steps)
+def test_switch_with_balsara_gives_lubes_runout_at_40_across():
+    """The linear viscosity (alpha = 1) acts as a viscosity of order alpha c h in a slow granular flow and
+    stops the runout short (0.521 at 40 across); the Morris-Monaghan switch acting in solids
+    (alpha 0-1) with Balsara's shear limiter leaves the slow flow alone: measured 0.593 against Lube's
+    0.600 (1.2 %), flank 23.4 deg, at rest (speed 3.9 % of sqrt(g H0)).  alpha = 0 gives 0.567 but does
+    not come to rest (8.5 %).  At 20 across: 0.475 against 0.317."""
+    r = run_problem("column-collapse", {"resolution": 40, "av_switch": True, "av_switch_solids": True,
+                                        "av_alpha_min": 0.0, "balsara": True})
+    print(r.summary)
+    a = r.dataset.attrs
+    assert a["final_speed_ratio"] < 0.05
+    assert abs(a["runout"] - 0.6) < 0.03
+    assert 5.0 < a["slope_deg"] < a["friction_angle_deg"] + 3.0
