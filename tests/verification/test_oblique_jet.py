@@ -53,6 +53,19 @@ def test_viscosity_slows_and_heats_the_jet_less_at_finer_resolution():
     assert fine.errors["energy_error"] < 1e-4
 
 
+def test_switch_with_balsara_recovers_the_jet():
+    """The Morris-Monaghan switch (alpha 0-1) with Balsara's limiter: alpha decays in the shock-free
+    collision, and the jet leaves at the theory's speed with the theory's mass."""
+    r = run_problem("oblique-jet", {"resolution": 16, "av_switch": True, "av_alpha_min": 0.0, "balsara": True})
+    print(r.summary)
+    # reference (2026-12-24): speed 2397 against 2414 m/s (0.71 %), mass 0.1465 against 0.1464, heat 0.11
+    # (8 across: 2.0 % and 11 %); alpha = 1 at 16 across: 14.3 % and 13 %
+    assert r.errors["jet_speed_error"] < 0.02
+    assert r.errors["jet_mass_error"] < 0.03
+    assert r.dataset.attrs["jet_heat"] < 0.2
+    assert r.errors["energy_error"] < 1e-4
+
+
 @pytest.mark.parametrize("key, value, word", [("angle", 90.0, "angle"), ("velocity", 6000.0, "subsonic"),
                                               ("t_first", 0.7, "t_first")])
 def test_bad_parameters_are_refused(key, value, word):
