@@ -1,0 +1,66 @@
+"""Ejecta by crossing speed against one iSALE-2D tracer table of Raducan et al. (2019): mass, median launch radius
+and beta - 1 per band (docs/resolution.md, sections 5 and 7).
+
+    python3 analysis/isale_bands.py TABLE.csv RUN_DIR [RUN_DIR ...] [--until 0.5] [--height 0.84]
+        [--impactor-mass 310] [--speed 7000]
+
+TABLE.csv is one table of the GitHub repository sr516/iSALE_ejecta_data (e.g. Porosity/Yd1e3/Yd1e5-10.csv, the
+100 kPa, alpha_0 = 1.1 case; columns x, m, v_x, v_y, described in analysis/isale_reference.py).  Each RUN_DIR is an
+`impactflow run` output folder of an RZ scene; its ejecta.nc crossings up to --until (s) are used, with the launch
+radius taken as iSALE's is: the crossing radius projected back --height (m, the detection plane's height) along the
+crossing velocity.  Tracers and crossings slower than 0.1 m/s are left out, as in the study.
+"""
+import argparse
+
+import numpy as np
+import xarray as xr
+
+BANDS = ((100.0, np.inf), (30.0, 100.0), (10.0, 30.0), (3.0, 10.0), (0.1, 3.0))
+
+
+def isale(path):
+    """(mass kg, speed m/s, launch radius m, v_z m/s) of the tracers of one table."""
+    x, m, vx, vy = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2).T
+    return m, np.hypot(vx, vy), np.abs(x), vy
+
+
+def run(folder, until, height):
+    """The same four arrays from a run's ejecta.nc, crossings at t <= until (s)."""
+    with xr.open_dataset(f"{folder}/ejecta.nc", decode_times=False) as e:
+        k = np.asarray(e["time"].values, float) <= until
+        m, vz, vr, r = (e[name].values[k] for name in ("mass", "v_z", "v_r", "r"))
+    return m, np.hypot(vz, vr), np.abs(r - height * vr / vz), vz
+
+
+def row(label, m, v, x0, vz, momentum):
+    cells = []
+    for lo, hi in BANDS:
+        k = (v >= lo) & (v < hi)
+        where = f"{np.median(x0[k]):.2f} m" if k.any() else "-"
+        cells.append(f"{m[k].sum():.0f} kg, {where}")
+    k = v >= BANDS[-1][0]
+    r99 = np.quantile(x0[k], 0.99) if k.any() else np.nan
+    return (f"| {label} | " + " | ".join(cells) + f" | {m[k].sum():.4g} kg | {np.sum(m[k] * vz[k]) / momentum:.3f} "
+            f"| {r99:.2f} m |")
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("table")
+    ap.add_argument("runs", nargs="+")
+    ap.add_argument("--until", type=float, default=np.inf, help="crossings up to this time (s)")
+    ap.add_argument("--height", type=float, default=0.84, help="detection plane height (m)")
+    ap.add_argument("--impactor-mass", type=float, default=310.0)
+    ap.add_argument("--speed", type=float, default=7000.0)
+    a = ap.parse_args(argv)
+    p = a.impactor_mass * a.speed
+    head = " | ".join(f"{lo:g}-{hi:g} m/s" for lo, hi in BANDS)
+    print(f"| ejecta | {head} | total | beta - 1 | launch radius (99 %) |")
+    print("|---" * (len(BANDS) + 4) + "|")
+    print(row("iSALE-2D", *isale(a.table), p))
+    for folder in a.runs:
+        print(row(folder, *run(folder, a.until, a.height), p))
+
+
+if __name__ == "__main__":
+    main()
