@@ -42,13 +42,14 @@ HASHED_WHEN_SET = {("target", k) for k in ("strength_model", "intact_cohesion", 
                                                                                          ("projectile", "alpha0"),
                                                                                          ("run", "beta_tolerance")} | {
     ("physics", k) for k in ("av_switch", "av_alpha_min", "av_switch_solids", "balsara", "soft_eos_start",
-                             "soft_eos_sound_speed")}
+                             "soft_eos_sound_speed", "courant_viscosity")}
 
 #: keys added after campaign identities were first stored: left out of the identity while unset, so
 #: that a campaign folder made before them is still this campaign's (the keys above joined the
 #: identity as None when they were added, and stay in it)
 IDENTITY_WHEN_SET = {("physics", k) for k in ("conductivity", "av_switch", "av_alpha_min", "av_switch_solids",
-                                               "balsara", "soft_eos_start", "soft_eos_sound_speed")} | {
+                                               "balsara", "soft_eos_start", "soft_eos_sound_speed",
+                                               "courant_viscosity")} | {
     ("projectile", "alpha0"), ("run", "beta_tolerance"), ("run", "max_steps")}
 
 

@@ -183,6 +183,7 @@ class AxisExtension:
             self._dv = np.empty((cap, 2))
             self._de = np.empty(cap)
             self._mu_max = np.empty(cap)
+            self._visc_c = np.empty(cap)
             self._gradv = np.zeros((cap, 2, 2))
             self._corr = np.zeros((cap, 2, 2))
             self.n_ext = cap
@@ -211,6 +212,7 @@ class AxisExtension:
         self.dv = self._dv[:ne]
         self.de = self._de[:ne]
         self.mu_max = self._mu_max[:ne]
+        self.visc_c = self._visc_c[:ne]
         self.gradv = self._gradv[:ne]
         self.corr = self._corr[:ne]
         self.rho = self._rho[:ne]

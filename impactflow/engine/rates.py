@@ -77,7 +77,8 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
                av_alpha, av_beta, av_eta2,
                stress, stress_scale, grad_corr, art_stress, art_stress_n, art_stress_dp,
                drho, dv, de, mu_max, gradv, visit, ring=None, ring_grad=None, drho_area=None,
-               energy=None, mat=None, cond_alpha=0.0, omega=None, visc_alpha=None, balsara=None):
+               energy=None, mat=None, cond_alpha=0.0, omega=None, visc_alpha=None, balsara=None,
+               visc_c=None):
     """Evaluate the pair sums for every particle.
 
     Reads x (N,d) m, v (N,d) m/s, m kg, rho kg/m^3, h m, P Pa, cs m/s, box (d,)
@@ -127,7 +128,10 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
 
     Viscosity switch (Morris & Monaghan 1997, `engine.viscosity`), when ``visc_alpha`` (N,) is
     given: Pi_ij uses alpha_ij = (alpha_i + alpha_j)/2 and beta_ij = av_beta alpha_ij/av_alpha;
-    ``balsara`` (N,) multiplies Pi_ij by (f_i + f_j)/2 (Balsara 1995 shear limiter).
+    ``balsara`` (N,) multiplies Pi_ij by (f_i + f_j)/2 (Balsara 1995 shear limiter).  ``visc_c`` (N,),
+    when given, is written with the largest linear-viscosity speed alpha_ij f_ij c_ij (m/s) over each
+    particle's approaching pairs, the effective alpha_AV c of the Courant criterion
+    (`stepping.hydro_timesteps`; 0 where no pair approaches).
     """
     n = x.shape[0]
     b0 = box[0]
@@ -157,6 +161,7 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
         de_stress_i = 0.0
         de_cond_i = 0.0
         mu_max_i = 0.0
+        visc_c_i = 0.0
         acc0 = acc1 = acc2 = 0.0
         # velocity gradient dv^a/dx^b, row a
         g00 = g01 = g02 = g10 = g11 = g12 = g20 = g21 = g22 = 0.0
@@ -227,14 +232,19 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
                 rho_ij = 0.5 * (rho_i + rho_j)
                 c_ij = 0.5 * (cs_i + cs[j])
                 if visc_alpha is None:
+                    a_ij = av_alpha
                     pi_ij = (-av_alpha * c_ij * mu_ij + av_beta * mu_ij * mu_ij) / rho_ij
                 else:
                     a_ij = 0.5 * (av_a_i + visc_alpha[j])
                     pi_ij = a_ij * (-c_ij * mu_ij + (av_beta / av_alpha) * mu_ij * mu_ij) / rho_ij
                 if balsara is not None:
-                    pi_ij *= 0.5 * (bal_i + balsara[j])
+                    bal_ij = 0.5 * (bal_i + balsara[j])
+                    pi_ij *= bal_ij
+                    a_ij *= bal_ij
                 if -mu_ij > mu_max_i:
                     mu_max_i = -mu_ij
+                if a_ij * c_ij > visc_c_i:
+                    visc_c_i = a_ij * c_ij
             de_visc_i += 0.5 * m_j * pi_ij * vgrad
             if conduct:
                 if mat[i] == mat[j]:
@@ -307,6 +317,8 @@ def pair_rates(dim, kernel, x, v, m, rho, h, P, cs, box, nbr_start, nbr_idx,
             ring_grad[i] = ring_grad_i + w_axis * ring_zero_i
         de[i] = p_rho2_i * drho_i + de_visc_i + de_art_i + de_stress_i + de_cond_i
         mu_max[i] = mu_max_i
+        if visc_c is not None:
+            visc_c[i] = visc_c_i
         dv[i, 0] = acc0
         if dim > 1:
             dv[i, 1] = acc1

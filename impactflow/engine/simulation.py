@@ -122,6 +122,10 @@ class Physics:
     # shear stress (engine.viscosity.switch_floor); True: it acts there too (breaks spall and rings)
     av_switch_solids: bool = False
     balsara: bool = False
+    # the Courant criterion's linear viscosity: 'effective' (default), each particle's largest
+    # alpha_ij f_ij c_ij over its approaching pairs (the switch's and Balsara's alpha; without them
+    # alpha_AV c, the same as 'maximal'); 'maximal': alpha_AV c everywhere (the criterion until 2026-12-24)
+    courant_viscosity: str = "effective"
     # Verlet skin, a fraction of h: the neighbour lists reach SUPPORT (1 + skin) h and are reused while
     # no particle has moved more than half the skin (engine.neighbours.VerletReference); 0: rebuilt at
     # every rate evaluation. Not used with grad_h (its lists follow the h solve)
@@ -368,6 +372,12 @@ class Simulation:
         elif p.visc_alpha is not None:
             p.visc_alpha = None
             self.half.visc_alpha = None
+        # the effective linear viscosity of the Courant criterion (rates.pair_rates' visc_c): only where
+        # the switch or Balsara's limiter lowers alpha below alpha_AV
+        if ph.courant_viscosity not in ("effective", "maximal"):
+            raise ValueError(f"physics.courant_viscosity must be 'effective' or 'maximal', not {ph.courant_viscosity!r}")
+        self.visc_c = (np.zeros(n) if (ph.av_switch or ph.balsara) and ph.courant_viscosity == "effective"
+                       else None)
         if ph.balsara:
             self.balsara = np.ones(n)
             if not ph.strength:  # RZ: (r, z, theta), L_tt = v_r/r from the hoop terms
@@ -521,7 +531,7 @@ class Simulation:
                            p.S, self.stress_scale, self.corr, self.art, ph.artificial_stress_n,
                            ph.particle_spacing, r["rho"], r["v"], r["e"], self.mu_max, self.gradv,
                            self.neighbours.order, None, None, None, *self._conduction_state(p),
-                           None, p.visc_alpha, self.balsara)
+                           None, p.visc_alpha, self.balsara, self.visc_c)
                 gradv = self.gradv
             else:
                 pair_rates(self.dim, self.kernel, p.x, p.v, p.m, p.rho, p.h, self.P, self.cs, self.box,
@@ -529,7 +539,7 @@ class Simulation:
                            None, None, None, None, 0.0, 0.0,
                            r["rho"], r["v"], r["e"], self.mu_max, self.gradv_hydro, self.neighbours.order,
                            None, None, None, *self._conduction_state(p),
-                           self.omega, p.visc_alpha, self.balsara)
+                           self.omega, p.visc_alpha, self.balsara, self.visc_c)
                 gradv = self.gradv_hydro
             if self.balsara is not None:  # the next evaluation's shear limiter
                 balsara_factors(self.dim, gradv, self.cs, p.h, self.balsara)
@@ -552,7 +562,7 @@ class Simulation:
         # the hydro criteria first: they set each particle's limit, the others lower it
         stepping.hydro_timesteps(self.dim, p.h, self.cs, self.mu_max, r["v"], p.e, r["e"], p.rho,
                                  r["rho"], ph.av_alpha, ph.av_beta, ph.courant, self.e_floor,
-                                 p.driven, self.dt_min, self.dt_crit, self.rho_floor)
+                                 p.driven, self.dt_min, self.dt_crit, self.rho_floor, self.visc_c)
         if self.porous and not self.porosity_frozen:
             pt = self.pt
             distention_rates(p.mat, pt.evolution, pt.alpha_0, pt.crush_kind, pt.crush_rows, pt.tab_start,
@@ -602,11 +612,13 @@ class Simulation:
                    ax.S, ax.scale, corr, None, 0.0, 0.0,
                    ax.drho, ax.dv, ax.de, ax.mu_max, ax.gradv if (ph.strength or self.balsara is not None) else None,
                    order, ax.ring, ax.ring_grad, ax.drho_area, ax.e, ax.mat, float(ph.conductivity), None, ax.visc_alpha,
-                   ax.balsara)
+                   ax.balsara, None if self.visc_c is None else ax.visc_c)
         r["rho"][:] = ax.drho[:n]
         r["v"][:] = ax.dv[:n]
         r["e"][:] = ax.de[:n]
         self.mu_max[:] = ax.mu_max[:n]
+        if self.visc_c is not None:
+            self.visc_c[:] = ax.visc_c[:n]
         gradv = None
         if ph.strength:
             self.gradv[:, :2, :2] = ax.gradv[:n]
@@ -930,7 +942,7 @@ class Simulation:
         return rec
 
     # per-particle arrays of the simulation (not of the Particles): what `remove_particles` subsets
-    _PER_PARTICLE = ("P", "cs", "mu_max", "dt_min", "dt_crit", "damping", "h_cap", "support", "rho_ref", "omega",
+    _PER_PARTICLE = ("P", "cs", "mu_max", "visc_c", "dt_min", "dt_crit", "damping", "h_cap", "support", "rho_ref", "omega",
                      "_h_built", "balsara", "gradv_hydro", "f_porous", "stress_scale", "gradv", "art", "corr",
                      "alpha_floor")
 

@@ -77,12 +77,15 @@ def limit_dt(dt_min, dt_crit, i, value, crit):
 
 @njit(cache=True, parallel=True)
 def hydro_timesteps(dim, h, cs, mu_max, dv, e, de, rho, drho, av_alpha, av_beta,
-                    courant, e_floor, driven, dt_min, dt_crit, rho_floor=0.0):
+                    courant, e_floor, driven, dt_min, dt_crit, rho_floor=0.0, visc_c=None):
     """Per-particle dt limits (s) of docs/physics.md section 7: the first criteria of a rate
     evaluation, so they set dt_min (and dt_crit, the limiting criterion's index into
     CRITERIA); the strength, damage and distention kernels then lower it.
 
-    Courant: C h / (c + 1.2 (alpha_AV c + beta_AV mu_max)); force:
+    Courant: C h / (c + 1.2 (alpha_AV c + beta_AV mu_max)), or, with ``visc_c`` (m/s, from
+    `rates.pair_rates`: the largest alpha_ij f_ij c_ij of the particle's approaching pairs, the
+    viscosity switch's and Balsara's effective linear term), C h / (c + 1.2 (visc_c + beta_AV mu_max)):
+    in smooth flow, where the switch has lowered alpha, the step pays c, not 2.2 c; force:
     C sqrt(h/|a|); energy and density: C (|X| + X_floor)/|dX/dt| (rho_floor, kg/m^3, is
     the density's X_min: without it an isolated, expanding particle whose density falls
     towards zero stops the run).
@@ -90,7 +93,8 @@ def hydro_timesteps(dim, h, cs, mu_max, dv, e, de, rho, drho, av_alpha, av_beta,
     """
     n = h.shape[0]
     for i in prange(n):
-        dt_min[i] = min(courant * h[i] / (cs[i] + 1.2 * (av_alpha * cs[i] + av_beta * mu_max[i]) + 1e-300), DT_CAP)
+        linear = av_alpha * cs[i] if visc_c is None else visc_c[i]
+        dt_min[i] = min(courant * h[i] / (cs[i] + 1.2 * (linear + av_beta * mu_max[i]) + 1e-300), DT_CAP)
         dt_crit[i] = CRIT_COURANT
         a2 = 0.0
         for d in range(dim):

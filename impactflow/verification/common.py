@@ -35,8 +35,10 @@ def ring_lattice(dx, n_r, z0, n_z):
 #: 'continuity' or 'summation'; grad_h (engine.gradh, summation only); av_switch (engine.viscosity,
 #: Morris & Monaghan 1997, alpha in [av_alpha_min, av_alpha]); av_switch_solids (the switch acts in
 #: particles that carry shear stress too; default: limited there, engine.viscosity.switch_floor);
-#: balsara (shear limiter); evolve_h (h follows the density; the default of every problem)
-GAS_CORE_KEYS = ("density", "grad_h", "av_switch", "av_alpha_min", "av_switch_solids", "balsara", "evolve_h")
+#: balsara (shear limiter); evolve_h (h follows the density; the default of every problem);
+#: courant_viscosity ('effective' or 'maximal': the linear viscosity the Courant criterion pays)
+GAS_CORE_KEYS = ("density", "grad_h", "av_switch", "av_alpha_min", "av_switch_solids", "balsara", "evolve_h",
+                 "courant_viscosity")
 _BOOLEAN_CORE_KEYS = ("grad_h", "av_switch", "av_switch_solids", "balsara", "evolve_h")
 
 
