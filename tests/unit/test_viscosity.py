@@ -76,3 +76,55 @@ def test_sod_alpha_rises_at_the_shock_and_decays_in_quiet_gas():
     assert alpha[near_shock].max() > 0.5
     assert alpha[quiet].max() < 0.2
     assert alpha.min() >= 0.1 - 1e-12 and alpha.max() <= 1.0 + 1e-12
+
+
+def test_courant_pays_the_effective_linear_viscosity_hand_values():
+    """Two approaching particles in 1-D (0.05 m apart, 10 m/s closing): alpha 0.2 and 0.6 give alpha_ij 0.4,
+    Balsara f 0.5 and 1.0 give 0.75, c 1 and 3 m/s give c_ij 2: visc_c = 0.4 * 0.75 * 2 = 0.6 m/s on both.
+    The Courant limit is then C h / (c + 1.2 (0.6 + beta_AV mu)), not C h / (c + 1.2 (alpha_AV c + ...))."""
+    from impactflow.engine import rates, stepping
+
+    x = np.array([[0.0], [0.05]])
+    v = np.array([[5.0], [-5.0]])
+    m, rho, h, P = np.ones(2), np.ones(2), np.full(2, 0.05), np.zeros(2)
+    cs = np.array([1.0, 3.0])
+    start, idx = np.array([0, 1, 2]), np.array([1, 0])
+    out = [np.zeros(2), np.zeros((2, 1)), np.zeros(2), np.zeros(2)]
+    visc_c = np.full(2, -1.0)
+    rates.pair_rates(1, 0, x, v, m, rho, h, P, cs, np.zeros(1), start, idx, 1.0, 2.0, 0.01, None, None, None,
+                     None, 4.0, 0.0, *out, None, np.arange(2), None, None, None, None, None, 0.0, None,
+                     np.array([0.2, 0.6]), np.array([0.5, 1.0]), visc_c)
+    assert visc_c == pytest.approx([0.6, 0.6], rel=1e-12)
+    mu = out[3]
+    mu_hand = 0.05 * 10.0 * 0.05 / (0.05 ** 2 * 1.01)  # h v.x / (r^2 + eta^2 h^2)
+    assert mu == pytest.approx([mu_hand, mu_hand], rel=1e-12)
+    dt, crit = np.zeros(2, np.float32), np.zeros(2, np.int8)
+    zero = np.zeros(2)
+    stepping.hydro_timesteps(1, h, cs, mu, np.zeros((2, 1)), zero, zero, rho, zero, 1.0, 2.0, 0.3, 1.0, None,
+                             dt, crit, 0.0, visc_c)
+    assert dt == pytest.approx(0.3 * 0.05 / (cs + 1.2 * (0.6 + 2.0 * mu_hand)), rel=1e-6)
+    stepping.hydro_timesteps(1, h, cs, mu, np.zeros((2, 1)), zero, zero, rho, zero, 1.0, 2.0, 0.3, 1.0, None,
+                             dt, crit, 0.0)  # 'maximal': alpha_AV c of the particle itself
+    assert dt == pytest.approx(0.3 * 0.05 / (cs + 1.2 * (cs + 2.0 * mu_hand)), rel=1e-6)
+    # receding: no viscosity, so no linear term either
+    rates.pair_rates(1, 0, x, -v, m, rho, h, P, cs, np.zeros(1), start, idx, 1.0, 2.0, 0.01, None, None, None,
+                     None, 4.0, 0.0, *out, None, np.arange(2), None, None, None, None, None, 0.0, None,
+                     np.array([0.2, 0.6]), np.array([0.5, 1.0]), visc_c)
+    assert list(visc_c) == [0.0, 0.0] and list(out[3]) == [0.0, 0.0]
+
+
+def test_effective_courant_changes_nothing_without_the_switch_and_saves_steps_with_it():
+    """Without the switch or Balsara the two criteria are the same (bit for bit); with the switch the Sod tube
+    takes fewer steps (the quiet gas pays c, not 2.2 c) within 5 % of the old L1 density error."""
+    runs = {}
+    for switch in (0, 1):
+        for cv in ("maximal", "effective"):
+            r = run_problem("sod", [f"av_switch={switch}", f"courant_viscosity={cv}"], resolution=200)
+            runs[switch, cv] = r
+            print(r.summary)
+    off_m, off_e = runs[0, "maximal"].dataset, runs[0, "effective"].dataset
+    assert off_m.attrs["steps"] == off_e.attrs["steps"]
+    assert np.array_equal(off_m["rho"].values, off_e["rho"].values)
+    on_m, on_e = runs[1, "maximal"].dataset, runs[1, "effective"].dataset
+    assert on_e.attrs["steps"] < 0.8 * on_m.attrs["steps"]
+    assert on_e.attrs["l1_rho"] < 1.05 * on_m.attrs["l1_rho"]
