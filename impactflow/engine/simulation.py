@@ -122,10 +122,11 @@ class Physics:
     # shear stress (engine.viscosity.switch_floor); True: it acts there too (breaks spall and rings)
     av_switch_solids: bool = False
     balsara: bool = False
-    # the Courant criterion's linear viscosity: 'effective' (default), each particle's largest
-    # alpha_ij f_ij c_ij over its approaching pairs (the switch's and Balsara's alpha; without them
-    # alpha_AV c, the same as 'maximal'); 'maximal': alpha_AV c everywhere (the criterion until 2026-12-24)
-    courant_viscosity: str = "effective"
+    # the Courant criterion's linear viscosity: 'maximal' (default), alpha_AV c everywhere; 'effective',
+    # each particle's largest alpha_ij f_ij c_ij over its approaching pairs (the switch's and Balsara's
+    # alpha; without them the same as 'maximal').  Not the default: at 100 kPa with the switch in solids
+    # and Balsara it moves beta(t) by up to -3.5 % (docs/resolution.md section 8), past a lever's 1 %
+    courant_viscosity: str = "maximal"
     # Verlet skin, a fraction of h: the neighbour lists reach SUPPORT (1 + skin) h and are reused while
     # no particle has moved more than half the skin (engine.neighbours.VerletReference); 0: rebuilt at
     # every rate evaluation. Not used with grad_h (its lists follow the h solve)

@@ -213,11 +213,12 @@ SCHEMA = {
                                 "unmelted solids; it acts in fluids, melt and fully damaged von Mises rock)"),
         "balsara": Key(bool, None, "-", "true: Balsara's (1995) shear limiter on the viscosity (in RZ with "
                        "the hoop divergence v_r/r); unset or false: off"),
-        "courant_viscosity": Key(str, None, "-", "the linear viscosity the Courant criterion pays: 'effective', "
-                                 "each particle's largest alpha_ij f_ij c_ij over its approaching pairs (with "
-                                 "av_switch or balsara: the alpha they leave; without them alpha_AV c); 'maximal': "
-                                 "alpha_AV c everywhere, the criterion before 2026-12-24 (docs/physics.md 7; unset: "
-                                 "'effective')", ("effective", "maximal")),
+        "courant_viscosity": Key(str, None, "-", "the linear viscosity the Courant criterion pays: 'maximal', "
+                                 "alpha_AV c everywhere; 'effective', each particle's largest alpha_ij f_ij c_ij "
+                                 "over its approaching pairs (with av_switch or balsara: the alpha they leave, up to "
+                                 "2.2x larger steps in smooth flow; without them the same as 'maximal'; not "
+                                 "validated for impacts: docs/resolution.md section 8) (unset: 'maximal')",
+                                 ("effective", "maximal")),
         "artificial_stress": Key(float, 0.0, "-", "Monaghan artificial stress epsilon (0: off)", check="nonnegative"),
         "gradient_correction": Key(bool, False, "-", "Randles-Libersky correction of the velocity gradient"),
         "fracture": Key(bool, True, "-", "false: no Grady-Kipp fracture even for materials with Weibull flaws"),

@@ -416,7 +416,7 @@ def build(s):
                       av_beta=ph["av_beta"], conductivity=ph["conductivity"] or 0.0,
                       av_switch=bool(ph["av_switch"]), av_switch_solids=bool(ph["av_switch_solids"]),
                       balsara=bool(ph["balsara"]),
-                      courant_viscosity=ph.get("courant_viscosity") or "effective",
+                      courant_viscosity=ph.get("courant_viscosity") or "maximal",
                       av_alpha_min=0.1 if ph["av_alpha_min"] is None else ph["av_alpha_min"],
                       artificial_stress=ph["artificial_stress"],
                       particle_spacing=dx, gradient_correction=ph["gradient_correction"], seed=run["seed"],

@@ -46,7 +46,7 @@ from .registry import register
 
 DEFAULTS = dict(resolution=40, aspect=0.5, width=0.2, friction=0.6, gravity=9.81, sound_speed=20.0,
                 rho0=2000.0, wall_layers=3, runout_factor=3.0, t_end=8.0, hdx=1.3, courant=0.3,
-                av_alpha=1.0, av_beta=2.0, av_switch=False, av_switch_solids=False, av_alpha_min=0.1, balsara=False, courant_viscosity="effective")
+                av_alpha=1.0, av_beta=2.0, av_switch=False, av_switch_solids=False, av_alpha_min=0.1, balsara=False, courant_viscosity="maximal")
 
 
 def friction_angle(mu):

@@ -16,7 +16,7 @@ from .registry import register
 
 DEFAULTS = dict(resolution=200, gamma=5.0 / 3.0, rho0=1.0, v0=1.0, e0=1e-6, t_end=0.6, length=1.0, evolve_h=True,
                 hdx=2.0, courant=0.3, av_alpha=1.0, av_beta=2.0, kernel="cubic", conductivity=0.0,
-                density="summation", grad_h=True, av_switch=True, av_alpha_min=0.1, balsara=False, courant_viscosity="effective")
+                density="summation", grad_h=True, av_switch=True, av_alpha_min=0.1, balsara=False, courant_viscosity="maximal")
 
 
 def exact(x, t, params):

@@ -68,7 +68,7 @@ DENSITY = 2700.0
 
 DEFAULTS = dict(resolution=16, angle=45.0, velocity=1000.0, thickness=0.01, aspect=8.0, murnaghan_n=4.0,
                 hdx=1.5, kernel="cubic", courant=0.3, av_alpha=1.0, av_beta=2.0, t_first=0.3, t_last=0.6,
-                evolve_h=True, balsara=False, av_switch=False, av_alpha_min=0.1, courant_viscosity="effective")
+                evolve_h=True, balsara=False, av_switch=False, av_alpha_min=0.1, courant_viscosity="maximal")
 
 
 def jet_theory(angle_deg, velocity):

@@ -35,7 +35,7 @@ log = logging.getLogger(__name__)
 
 DEFAULTS = dict(resolution=24, dim=3, gamma=5.0 / 3.0, E=1.0, rho0=1.0, e0=1e-8, t_end=0.05, box=1.0,
                 hdx=1.3, density="summation", courant=0.3, av_alpha=1.0, av_beta=2.0, kernel="cubic", bins=40,
-                geometry="cartesian", conductivity=0.0, grad_h=None, av_switch=None, av_alpha_min=0.1, balsara=False, courant_viscosity="effective",
+                geometry="cartesian", conductivity=0.0, grad_h=None, av_switch=None, av_alpha_min=0.1, balsara=False, courant_viscosity="maximal",
                 sampled=True)
 
 

@@ -17,7 +17,7 @@ from .riemann import sample
 DEFAULTS = dict(resolution=400, gamma=1.4, rho_left=1.0, P_left=1.0, v_left=0.0,
                 rho_right=0.125, P_right=0.1, v_right=0.0, x_interface=0.5, t_end=0.2,
                 smoothing=0.0, hdx=2.0, evolve_h=True, courant=0.3, av_alpha=1.0, av_beta=2.0, kernel="cubic", conductivity=0.0,
-                density="summation", grad_h=True, av_switch=True, av_alpha_min=0.1, balsara=False, courant_viscosity="effective")
+                density="summation", grad_h=True, av_switch=True, av_alpha_min=0.1, balsara=False, courant_viscosity="maximal")
 
 
 def tube(params):

@@ -20,7 +20,7 @@ from .registry import register
 
 DEFAULTS = dict(evolve_h=True, resolution=300, material="basalt", flyer_thickness=0.1, target_thickness=0.3,
                 flyer_velocity=20.0, t_factor=1.3, hdx=2.0, seed=1, av_switch=False, av_switch_solids=False, av_alpha_min=0.1,
-                balsara=False, courant_viscosity="effective")
+                balsara=False, courant_viscosity="maximal")
 
 
 @register("spall", "1-D flyer-plate impact in basalt: tensile fracture near the predicted spall plane", DEFAULTS)

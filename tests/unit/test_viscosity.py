@@ -115,7 +115,7 @@ def test_courant_pays_the_effective_linear_viscosity_hand_values():
 
 def test_effective_courant_changes_nothing_without_the_switch_and_saves_steps_with_it():
     """Without the switch or Balsara the two criteria are the same (bit for bit); with the switch the Sod tube
-    takes fewer steps (the quiet gas pays c, not 2.2 c) within 5 % of the old L1 density error."""
+    takes fewer steps (the quiet gas pays c, not 2.2 c) within 5 % of the default's L1 density error."""
     runs = {}
     for switch in (0, 1):
         for cv in ("maximal", "effective"):
