@@ -2,7 +2,7 @@
 import numpy as np
 
 from ..io.particles import particles_dataset
-from .registry import VerificationResult
+from .registry import VerificationError, VerificationResult
 
 
 def line_lattice(a, b, dx):
@@ -39,6 +39,7 @@ def ring_lattice(dx, n_r, z0, n_z):
 #: courant_viscosity ('effective' or 'maximal': the linear viscosity the Courant criterion pays)
 GAS_CORE_KEYS = ("density", "grad_h", "av_switch", "av_alpha_min", "av_switch_solids", "balsara", "evolve_h",
                  "courant_viscosity")
+COURANT_VISCOSITY = ("maximal", "effective")
 _BOOLEAN_CORE_KEYS = ("grad_h", "av_switch", "av_switch_solids", "balsara", "evolve_h")
 
 
@@ -49,6 +50,9 @@ def gas_core_physics(params):
         if key in params:
             value = params[key]
             out[key] = bool(value) if key in _BOOLEAN_CORE_KEYS else value
+    if out.get("courant_viscosity", "maximal") not in COURANT_VISCOSITY:
+        raise VerificationError(f"--set courant_viscosity={out['courant_viscosity']}: expected one of "
+                                f"{', '.join(COURANT_VISCOSITY)}")
     if out.get("grad_h") and "hdx" in params:
         out["h_eta"] = float(params["hdx"])
     return out

@@ -5,7 +5,7 @@ import pytest
 from impactflow.engine.stepping import clamp_array
 from impactflow.engine.viscosity import BALSARA_EPS, balsara_factors, switch_floor, switch_rates
 from impactflow.physics.strength import STRENGTH_COLLINS, STRENGTH_VON_MISES
-from impactflow.verification import run_problem
+from impactflow.verification import VerificationError, run_problem
 
 
 def test_switch_rate_hand_values():
@@ -125,6 +125,8 @@ def test_effective_courant_changes_nothing_without_the_switch_and_saves_steps_wi
     off_m, off_e = runs[0, "maximal"].dataset, runs[0, "effective"].dataset
     assert off_m.attrs["steps"] == off_e.attrs["steps"]
     assert np.array_equal(off_m["rho"].values, off_e["rho"].values)
+    with pytest.raises(VerificationError, match="courant_viscosity=fast: expected one of maximal, effective"):
+        run_problem("sod", ["courant_viscosity=fast"], resolution=50)
     on_m, on_e = runs[1, "maximal"].dataset, runs[1, "effective"].dataset
     assert on_e.attrs["steps"] < 0.8 * on_m.attrs["steps"]
     assert on_e.attrs["l1_rho"] < 1.05 * on_m.attrs["l1_rho"]
