@@ -25,6 +25,7 @@ from . import stepping
 from .axis import R_FLOOR_FRACTION, R_FLOOR_FRACTION_CONTINUITY, AxisExtension, ghost_indices, hoop_terms, reflect_at_axis
 from .body_force import body_force
 from .boundary import damp
+from .courant_defaults import COURANT_VISCOSITY, DEFAULT_COURANT_VISCOSITY
 from .gradh import GRADH_SEARCH, gradh_density
 from .kernels import KERNEL_NAMES
 from .neighbour_defaults import DEFAULT_NEIGHBOUR_SKIN
@@ -126,7 +127,7 @@ class Physics:
     # each particle's largest alpha_ij f_ij c_ij over its approaching pairs (the switch's and Balsara's
     # alpha; without them the same as 'maximal').  Not the default: at 100 kPa with the switch in solids
     # and Balsara it moves beta(t) by up to -3.5 % (docs/resolution.md section 8), past a lever's 1 %
-    courant_viscosity: str = "maximal"
+    courant_viscosity: str = DEFAULT_COURANT_VISCOSITY
     # Verlet skin, a fraction of h: the neighbour lists reach SUPPORT (1 + skin) h and are reused while
     # no particle has moved more than half the skin (engine.neighbours.VerletReference); 0: rebuilt at
     # every rate evaluation. Not used with grad_h (its lists follow the h solve)
@@ -375,8 +376,9 @@ class Simulation:
             self.half.visc_alpha = None
         # the effective linear viscosity of the Courant criterion (rates.pair_rates' visc_c): only where
         # the switch or Balsara's limiter lowers alpha below alpha_AV
-        if ph.courant_viscosity not in ("effective", "maximal"):
-            raise ValueError(f"physics.courant_viscosity must be 'effective' or 'maximal', not {ph.courant_viscosity!r}")
+        if ph.courant_viscosity not in COURANT_VISCOSITY:
+            raise ValueError(f"physics.courant_viscosity must be one of {', '.join(COURANT_VISCOSITY)}, "
+                             f"not {ph.courant_viscosity!r}")
         self.visc_c = (np.zeros(n) if (ph.av_switch or ph.balsara) and ph.courant_viscosity == "effective"
                        else None)
         if ph.balsara:

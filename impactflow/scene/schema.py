@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..engine.boundary_defaults import DEFAULT_LAYERS, DEFAULT_STRENGTH
+from ..engine.courant_defaults import COURANT_VISCOSITY, DEFAULT_COURANT_VISCOSITY
 from ..engine.neighbour_defaults import DEFAULT_NEIGHBOUR_SKIN
 from ..physics.registry import CRUSH_CURVES, EVOLUTION_MODELS, POROSITY_MODELS, STRENGTH_MODELS
 
@@ -217,8 +218,8 @@ SCHEMA = {
                                  "alpha_AV c everywhere; 'effective', each particle's largest alpha_ij f_ij c_ij "
                                  "over its approaching pairs (with av_switch or balsara: the alpha they leave, up to "
                                  "2.2x larger steps in smooth flow; without them the same as 'maximal'; not "
-                                 "validated for impacts: docs/resolution.md section 8) (unset: 'maximal')",
-                                 ("effective", "maximal")),
+                                 f"validated for impacts: docs/resolution.md section 8) (unset: "
+                                 f"'{DEFAULT_COURANT_VISCOSITY}')", COURANT_VISCOSITY),
         "artificial_stress": Key(float, 0.0, "-", "Monaghan artificial stress epsilon (0: off)", check="nonnegative"),
         "gradient_correction": Key(bool, False, "-", "Randles-Libersky correction of the velocity gradient"),
         "fracture": Key(bool, True, "-", "false: no Grady-Kipp fracture even for materials with Weibull flaws"),

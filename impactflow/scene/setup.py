@@ -27,6 +27,7 @@ import numpy as np
 
 from .. import materials as mats
 from ..engine.boundary import damping_profile
+from ..engine.courant_defaults import DEFAULT_COURANT_VISCOSITY
 from ..engine.neighbour_defaults import DEFAULT_NEIGHBOUR_SKIN
 from ..engine.particles import Particles
 from ..engine.simulation import Physics
@@ -416,7 +417,7 @@ def build(s):
                       av_beta=ph["av_beta"], conductivity=ph["conductivity"] or 0.0,
                       av_switch=bool(ph["av_switch"]), av_switch_solids=bool(ph["av_switch_solids"]),
                       balsara=bool(ph["balsara"]),
-                      courant_viscosity=ph.get("courant_viscosity") or "maximal",
+                      courant_viscosity=ph.get("courant_viscosity") or DEFAULT_COURANT_VISCOSITY,
                       av_alpha_min=0.1 if ph["av_alpha_min"] is None else ph["av_alpha_min"],
                       artificial_stress=ph["artificial_stress"],
                       particle_spacing=dx, gradient_correction=ph["gradient_correction"], seed=run["seed"],

@@ -1,6 +1,7 @@
 """Shared pieces of the verification problems: lattices, L1 norms, the result."""
 import numpy as np
 
+from ..engine.courant_defaults import COURANT_VISCOSITY, DEFAULT_COURANT_VISCOSITY
 from ..io.particles import particles_dataset
 from .registry import VerificationError, VerificationResult
 
@@ -39,7 +40,6 @@ def ring_lattice(dx, n_r, z0, n_z):
 #: courant_viscosity ('effective' or 'maximal': the linear viscosity the Courant criterion pays)
 GAS_CORE_KEYS = ("density", "grad_h", "av_switch", "av_alpha_min", "av_switch_solids", "balsara", "evolve_h",
                  "courant_viscosity")
-COURANT_VISCOSITY = ("maximal", "effective")
 _BOOLEAN_CORE_KEYS = ("grad_h", "av_switch", "av_switch_solids", "balsara", "evolve_h")
 
 
@@ -50,7 +50,7 @@ def gas_core_physics(params):
         if key in params:
             value = params[key]
             out[key] = bool(value) if key in _BOOLEAN_CORE_KEYS else value
-    if out.get("courant_viscosity", "maximal") not in COURANT_VISCOSITY:
+    if out.get("courant_viscosity", DEFAULT_COURANT_VISCOSITY) not in COURANT_VISCOSITY:
         raise VerificationError(f"--set courant_viscosity={out['courant_viscosity']}: expected one of "
                                 f"{', '.join(COURANT_VISCOSITY)}")
     if out.get("grad_h") and "hdx" in params:
