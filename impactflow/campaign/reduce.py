@@ -74,6 +74,13 @@ def _dims(camp):
         unit = DIM_UNITS.get(name, SCHEMA_UNIT(t, k))
         vals = np.array(values, dtype=object if isinstance(values[0], str) else float)
         coords[name] = (name, vals, {"units": unit, "long_name": f"{t}.{k}"})
+        added = getattr(camp, "refined", {}).get(name)
+        if added:  # the values `sweep --refine` added (refined.json)
+            coords[f"{name}_refined"] = (name, np.array([int(v in added) for v in values], dtype=np.int8),
+                                         {"units": "1", "long_name": f"1 where impactflow sweep --refine added the "
+                                                                     f"{name} value (refined.json says why)",
+                                          "flag_values": np.array([0, 1], dtype=np.int8),
+                                          "flag_meanings": "campaign_file refined"})
     if camp.zip_axes:
         dims.append("zip")
         coords["zip"] = ("zip", np.arange(len(camp.zip_axes[0][2])), {"units": "1", "long_name": "index along the zipped axes"})
@@ -191,6 +198,12 @@ def reduce_campaign(camp, write=True, sweep_state="finished"):
         jobs_capped=int(np.sum(status == "capped")), jobs_settled=int(np.sum(settled == 1)), sweep_state=sweep_state)
     if getattr(camp, "report", {}).get("note"):
         ds.attrs["report_note"] = camp.report["note"]  # the campaign file's [report] note (the report prints it)
+    _add_ejecta_fits(ds, camp, dims, status)
+    if getattr(camp, "report", {}).get("scaling"):
+        _add_scaling(ds, camp, dims)
+    if getattr(camp, "report", {}).get("reference"):
+        ref = camp.report["reference"]
+        ds.attrs.update(reference_csv=ref["csv_path"], reference_label=ref["label"], reference_source=ref["source"])
     if write:
         enc = {k: {"zlib": True, "complevel": 4} for k, v in ds.data_vars.items() if v.dtype.kind == "f"}
         write_netcdf(ds, camp.output / "campaign.nc", encoding=enc)
@@ -240,3 +253,95 @@ def _add_richardson(ds, camp, rdim, finished, settled):
                                            f"whose job finished)"})
         ds[f"{var}_order"] = (other, order, {"units": "1",
                                              "long_name": f"observed convergence order of {var} in the spacing"})
+
+
+#: the share of the ejecta mass, M(>v)/M_total, over which the speed distribution's power law is fitted
+MU_FIT_FRACTION = (0.05, 0.5)
+
+
+def _job_dir_of(camp, dims):
+    return {_index(camp, job): camp.job_dir(job) for job in camp.jobs}
+
+
+def _add_ejecta_fits(ds, camp, dims, status):
+    """ejecta_mu (HH2011's mu from the slope of M(>v) proportional to v^(-3 mu), the crossing speeds), its
+    standard error and its fit range, per job from its ejecta.nc."""
+    from ..diagnostics.ejecta_analysis import speed_power_law
+    shape = ds["beta"].shape
+    out = {k: np.full(shape, np.nan) for k in ("ejecta_mu", "ejecta_mu_error", "ejecta_mu_v_min", "ejecta_mu_v_max")}
+    for i, d in _job_dir_of(camp, dims).items():
+        if status[i] not in STATES_WITH_RESULTS or not (d / "ejecta.nc").is_file() or not (d / "summary.nc").is_file():
+            continue
+        try:
+            with xr.open_dataset(d / "ejecta.nc", decode_times=False) as e, \
+                    xr.open_dataset(d / "summary.nc", decode_times=False) as s:
+                ej = np.asarray(e["is_ejecta"].values) == 1
+                fit = speed_power_law(np.asarray(e["speed"].values)[ej], np.asarray(e["mass"].values)[ej],
+                                      float(s.attrs["projectile_mass"]), fraction=MU_FIT_FRACTION)
+        except (OSError, KeyError, ValueError):
+            continue
+        if fit["ok"]:
+            out["ejecta_mu"][i], out["ejecta_mu_error"][i] = fit["mu"], fit["mu_error"]
+            out["ejecta_mu_v_min"][i], out["ejecta_mu_v_max"][i] = fit["v_min"], fit["v_max"]
+    lo, hi = MU_FIT_FRACTION
+    fit_range = f"over the crossings with {lo:g} <= M(>v)/M_ejecta <= {hi:g}"
+    ds["ejecta_mu"] = (dims, out["ejecta_mu"], {"units": "1", "long_name": "scaling exponent mu from the ejecta's "
+                                                "speed distribution, M(>v)/m_projectile = C v^(-3 mu) (Housen & "
+                                                "Holsapple 2011), least squares in log-log " + fit_range})
+    ds["ejecta_mu_error"] = (dims, out["ejecta_mu_error"], {"units": "1", "long_name": "standard error of ejecta_mu "
+                                                            "(the fit's; the choice of fit range is not in it)"})
+    ds["ejecta_mu_v_min"] = (dims, out["ejecta_mu_v_min"], {"units": "m s-1", "long_name": "slowest speed in the mu fit"})
+    ds["ejecta_mu_v_max"] = (dims, out["ejecta_mu_v_max"], {"units": "m s-1", "long_name": "fastest speed in the mu fit"})
+
+
+def scaling_inputs(scene, summary_attrs, table):
+    """The point-source scaling inputs of one job (SI): projectile mass m, radius a, bulk density delta, normal
+    speed U, target bulk density rho, strength Y (report.scaling.strength, else the target's damaged cohesion),
+    gravity g and the escape speed v_min."""
+    from ..materials import library
+    t, pr, run = scene["target"], scene["projectile"], scene["run"]
+    m = float(summary_attrs["projectile_mass"])
+    a = float(summary_attrs["projectile_radius"])
+    mat = library.get(t["material"])
+    rho = float(t.get("density") or mat.rho0) / float(t.get("alpha0") or 1.0)
+    strength = table.get("strength")
+    if strength is None:
+        strength = t.get("cohesion") if t.get("cohesion") is not None else getattr(mat, "cohesion", None)
+    return dict(m=m, a=a, delta=m / (4.0 / 3.0 * np.pi * a ** 3),
+                U=float(summary_attrs["impact_speed"]) * np.sin(np.radians(float(pr.get("angle", 90.0)))),
+                rho=rho, Y=float(strength) if strength else 0.0, g=float(run.get("gravity") or 0.0),
+                v_min=float(run.get("escape_velocity") or 0.0))
+
+
+def _add_scaling(ds, camp, dims):
+    """beta_scaling and crater_radius_scaling: the point-source estimates of every job with results
+    (:mod:`impactflow.diagnostics.scaling`, the class of [report.scaling])."""
+    from ..diagnostics.scaling import beta_minus_one, scaling_class
+    table = camp.report["scaling"]
+    cls = scaling_class(table["material_class"])
+    shape = ds["beta"].shape
+    beta, radius = np.full(shape, np.nan), np.full(shape, np.nan)
+    regimes = set()
+    for job in camp.jobs:
+        i, d = _index(camp, job), camp.job_dir(job)
+        if not (d / "summary.nc").is_file():
+            continue
+        with xr.open_dataset(d / "summary.nc", decode_times=False) as s:
+            attrs = dict(s.attrs)
+        x = scaling_inputs(job.scene, attrs, table)
+        try:
+            est = beta_minus_one(cls, x["m"], x["a"], x["delta"], x["rho"], x["U"], x["Y"], x["g"], v_min=x["v_min"],
+                                 launch_angle_deg=table["launch_angle"])
+        except ValueError:
+            continue
+        beta[i], radius[i] = 1.0 + est["beta_minus_one"], est["crater_radius"]
+        regimes.add(est["regime"])
+    what = (f"point-source scaling (Housen & Holsapple 2011, class {cls.name}: mu {cls.mu:g}, nu {cls.nu:g}, "
+            f"C1 {cls.C1:g}, k {cls.k:g}; docs/scaling.md)")
+    ds["beta_scaling"] = (dims, beta, {"units": "1", "long_name": f"beta from {what}, ejecta launched at "
+                                       f"{table['launch_angle']:g} degrees, speeds >= run.escape_velocity"})
+    ds["crater_radius_scaling"] = (dims, radius, {"units": "m", "long_name": f"transient crater radius from {what}"})
+    ds.attrs.update(scaling_class=cls.name, scaling_source=cls.source, scaling_checked=cls.checked,
+                    scaling_regime=", ".join(sorted(regimes)), scaling_launch_angle=table["launch_angle"],
+                    scaling_strength=("report.scaling.strength = " + str(table["strength"]) if "strength" in table
+                                      else "each job's target.cohesion (damaged cohesion Y_d0)"))

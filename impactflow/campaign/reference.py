@@ -15,7 +15,9 @@ import json
 import tempfile
 from pathlib import Path
 
+from ..diagnostics.scaling import SCALING_CLASSES
 from . import __doc__ as CAMPAIGN_DOC
+from .report_inputs import REFERENCE_QUANTITIES
 from .spec import (
     ALIASES,
     CLUSTER_KEYS,
@@ -44,8 +46,8 @@ TOP_KEYS = {
     "output": ("string", "the campaign folder, a relative path inside the campaign file's folder (default: "
                          "next to the campaign file, named after it; `--output` overrides it and may lie "
                          "anywhere). A path that resolves outside the campaign file's folder is refused."),
-    "report": ("table", "what `impactflow report` adds: a `note` printed under the beta figure and in report.md "
-                        "(`[report]` below). Optional."),
+    "report": ("table", "what `impactflow report` adds: a `note`, the point-source scaling overlay "
+                        "(`[report.scaling]`) and reference data (`[report.reference]`) (`[report]` below). Optional."),
 }
 
 #: what each [execution] and [cluster] key does
@@ -194,9 +196,21 @@ def campaign_reference():
     out += _table(["key", "type", "description"],
                   [(f"`{k}`", _TYPES[kind], KEY_DOCS["cluster"][k]) for k, kind in CLUSTER_KEYS.items()])
     out += ["", "## [report]", "",
-            "Optional. `note` (string): a caveat that `impactflow report` prints under its beta-versus-distention "
-            "figure and at the top of report.md (campaign.nc keeps it as the `report_note` attribute), e.g. what "
-            "the resolution ladder does not cover. Not part of the campaign's identity or of any job id.", ""]
+            "Optional; not part of the campaign's identity or of any job id; checked when the campaign file is read "
+            "(`impactflow/campaign/report_inputs.py`), before any compute.", "",
+            "- `note` (string): a caveat that `impactflow report` prints under its beta-versus-distention figure and "
+            "at the top of report.md (campaign.nc keeps it as the `report_note` attribute), e.g. what the resolution "
+            "ladder does not cover.",
+            "- `[report.scaling]`: the point-source scaling overlay (docs/scaling.md). `material_class` (required): "
+            "one of " + ", ".join(f"`{k}`" for k in SCALING_CLASSES) + " (Housen & Holsapple 2011, Table 3); "
+            "`strength` (Pa; default: each job's `target.cohesion`, else its material's damaged cohesion); "
+            "`launch_angle` (degrees above the horizontal, default 45). campaign.nc gets `beta_scaling` and "
+            "`crater_radius_scaling`.",
+            "- `[report.reference]`: reference values to overlay and tabulate against. `csv` (required; relative to "
+            "the campaign file): a header row (`#` lines are comments), one column per campaign axis it gives "
+            "(e.g. `alpha0`), one quantity (" + ", ".join(f"`{k}` ({u})" for k, u in REFERENCE_QUANTITIES.items())
+            + ") and optionally `<quantity>_error`; `label` and `source` (required: where the numbers come from). "
+            "A missing file or columns that are not the campaign's axes stop the campaign with exit code 2.", ""]
     out += ["", "## Job ids and the job store", "",
             "A job's id is a hash of its resolved scene without the scene keys that do not change its "
             "physics; a job whose id has a finished `summary.nc` in the campaign folder is not run again. "

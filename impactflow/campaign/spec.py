@@ -13,6 +13,9 @@ from pathlib import Path
 
 from ..scene import SCHEMA, SceneError, _suggest, load_scene, read_toml
 from ..scene.schema import _shown
+from .refine import read_refined
+from .report_inputs import REPORT_KEYS as _REPORT_KEYS
+from .report_inputs import ReportInputError, check_report
 
 log = logging.getLogger(__name__)
 
@@ -70,9 +73,8 @@ CLUSTER_KINDS = ("slurm", "pbs")
 STATES = ("ok", "capped", "failed", "cancelled", "pending", "running")
 
 
-#: keys of the optional [report] table: ``note``, a caveat the report prints under its beta figure and at the
-#: top of report.md (campaign.nc's ``report_note`` attribute)
-REPORT_KEYS = ("note",)
+#: keys of the optional [report] table (checked in :mod:`.report_inputs`)
+REPORT_KEYS = _REPORT_KEYS
 
 
 class CampaignError(ValueError):
@@ -98,6 +100,7 @@ class Campaign:
     execution: dict
     cluster: dict
     report: dict = field(default_factory=dict)  # [report]: what the report adds (not part of the identity)
+    refined: dict = field(default_factory=dict)  # axis -> values `sweep --refine` added (refined.json)
     jobs: list = field(default_factory=list)
 
     @property
@@ -276,15 +279,19 @@ def load_campaign(path, output=None):
                                 f"{path.parent.resolve()}; give a relative path below it, or --output")
     else:
         out = path.parent / path.stem
-    report = dict(data.get("report", {}))
-    for k, v in report.items():
-        if k not in REPORT_KEYS:
-            raise CampaignError(f"{where}: unknown key 'report.{_shown(k)}'{_suggest(k, REPORT_KEYS)}; "
-                                f"allowed: {', '.join(REPORT_KEYS)}")
-        if not isinstance(v, str):
-            raise CampaignError(f"{where}: report.{k} = {v!r}: expected a string")
+    axis_names = [a[0] for a in axes + zip_axes]
+    try:
+        report = check_report(dict(data.get("report", {})), path.parent, axis_names)
+    except ReportInputError as exc:
+        raise CampaignError(f"{where}: {exc}") from None
+    refined = read_refined(out, where)
+    for name, (t, k), values in axes:
+        added = [v for v in refined.get(name, []) if v not in values]
+        if added:  # points `impactflow sweep --refine` added along this axis: ordinary jobs of the same store
+            values[:] = sorted(values + added)
     camp = Campaign(path=path, name=path.stem, output=out, base_scene=base, axes=axes, zip_axes=zip_axes,
-                    execution=execution, cluster=cluster, report=report)
+                    execution=execution, cluster=cluster, report=report,
+                    refined={k: v for k, v in refined.items() if k in axis_names})
     camp.jobs = expand(camp, where)
     log.debug("campaign %s: %d jobs (axes %s%s), output %s", camp.name, len(camp.jobs),
               ", ".join(f"{a[0]}[{len(a[2])}]" for a in axes) or "none",

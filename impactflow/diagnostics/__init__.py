@@ -3,7 +3,10 @@
 * :mod:`.ejecta`: the ejecta detector, beta, ejecta mass, M(>v);
 * :mod:`.crater`: the crater profile;
 * :mod:`.conservation`: momentum and energy drift;
-* :mod:`.convergence`: Richardson extrapolation over resolution.
+* :mod:`.convergence`: Richardson extrapolation over resolution;
+* :mod:`.ejecta_analysis`: the crossings analysed: back-projected launch radius, the speed power law (mu),
+  the share of beta - 1 by launch radius and by speed;
+* :mod:`.scaling`: point-source scaling (Housen & Holsapple 2011) of beta - 1 and the crater radius.
 """
 from .conservation import conservation_errors
 from .convergence import richardson
