@@ -28,6 +28,7 @@ command name (``impactflow -v sweep c.toml`` or ``impactflow sweep c.toml -v``).
 On a terminal, `sweep` draws a progress bar over the jobs (ETA, ok and failed
 counts); off a terminal it prints the ``[k/n]`` lines only.
 """
+import itertools
 import logging
 import sys
 
@@ -326,8 +327,18 @@ def _load_campaign(campaign_file, output):
 @click.option("--threads-per-job", type=int, default=None, help="numba threads per job (NUMBA_NUM_THREADS).")
 @click.option("--scheduler", default=None, metavar="ADDRESS",
               help="Use an existing dask scheduler (default: $DASK_SCHEDULER_ADDRESS, then execution.scheduler).")
+@click.option("--refine", "refine_var", default=None, metavar="VARIABLE",
+              help="After the sweep, add points along a numeric axis where linear interpolation of this campaign.nc "
+                   "variable (e.g. beta) between neighbours is uncertain by more than --tolerance, or its error bars "
+                   "do not resolve the change, and run them; repeat until nothing is added or --max-new is reached.")
+@click.option("--tolerance", type=float, default=0.05, show_default=True,
+              help="With --refine: the relative tolerance of the interpolation.")
+@click.option("--max-new", type=click.IntRange(min=1), default=4, show_default=True,
+              help="With --refine: at most this many new axis values in all.")
+@click.option("--refine-axis", default=None, metavar="AXIS",
+              help="With --refine: the axis to refine (default: the campaign's only numeric, non-resolution axis).")
 def sweep_cmd(campaign_file, output, dry_run, rerun_failed, continue_capped, max_wall_s, workers, threads_per_job,
-              scheduler):
+              scheduler, refine_var, tolerance, max_new, refine_axis):
     """Run every job of CAMPAIGN_FILE that is not done, on dask; reduce into campaign.nc.
 
     A job that reaches its wall-clock cap is capped, not failed: its results up to the time it
@@ -363,19 +374,41 @@ def sweep_cmd(campaign_file, output, dry_run, rerun_failed, continue_capped, max
             click.echo(f"# --continue: no job of {campaign_file} stopped at its wall-clock cap (capped); nothing to "
                        f"continue (" + ", ".join(f"{k}: {v}" for k, v in sorted(counts.items())) + ")")
             return
+    axis = None
+    if refine_var is not None:  # bad --refine input stops here, before any compute
+        from .campaign.reduce import FINAL_VARIABLES
+        from .campaign.refine import RefineError
+        from .campaign.refine import refine_axis as refine_axis_of
+        if not tolerance > 0:
+            raise UsageFailure(f"--tolerance {tolerance!r}: expected a relative tolerance > 0 (e.g. 0.05)")
+        allowed = [k for k in FINAL_VARIABLES if k not in ("end_time", "impact_spacing")] + ["beta_scaling"]
+        if refine_var not in allowed:
+            raise UsageFailure(f"--refine {refine_var!r}: not a campaign.nc variable on the grid; allowed: "
+                               + ", ".join(allowed))
+        try:
+            axis = refine_axis_of(camp, refine_axis)
+        except RefineError as exc:
+            raise UsageFailure(str(exc)) from None
     # a bar over the jobs on a terminal; off it (scripts, pipes, batch logs) the [k/n] lines alone
     bar = sys.stdout.isatty() and not _quiet()
-    try:
-        ds = sweep(camp, echo=_info, rerun_failed=rerun_failed, workers=workers,
-                   threads_per_job=threads_per_job, scheduler=scheduler, bar=bar,
-                   continue_capped=continue_capped, max_wall_s=max_wall_s)
-    except _user_errors() as exc:
-        raise UsageFailure(str(exc)) from None
-    except SweepInterrupted:  # the sweep has marked its jobs cancelled and said so in one line
-        sys.exit(130)
-    except KeyboardInterrupt:  # before or after the jobs (store, reduction): nothing was running
-        click.echo("# interrupted (Ctrl-C); run the same command to continue")
-        sys.exit(130)
+
+    def run(camp):
+        try:
+            return sweep(camp, echo=_info, rerun_failed=rerun_failed, workers=workers,
+                         threads_per_job=threads_per_job, scheduler=scheduler, bar=bar,
+                         continue_capped=continue_capped, max_wall_s=max_wall_s)
+        except _user_errors() as exc:
+            raise UsageFailure(str(exc)) from None
+        except SweepInterrupted:  # the sweep has marked its jobs cancelled and said so in one line
+            sys.exit(130)
+        except KeyboardInterrupt:  # before or after the jobs (store, reduction): nothing was running
+            click.echo("# interrupted (Ctrl-C); run the same command to continue")
+            sys.exit(130)
+
+    ds = run(camp)
+    if axis is not None:
+        ds = _refine_loop(campaign_file, output, camp, ds, run, axis, refine_var, tolerance, max_new)
+        camp = _load_campaign(campaign_file, output)
     click.echo(f"sweep {campaign_file} jobs={ds.attrs['jobs']} ok={ds.attrs['jobs_ok']} "
                f"failed={ds.attrs['jobs_failed']} capped={ds.attrs['jobs_capped']} -> {camp.output / 'campaign.nc'}")
     if ds.attrs["jobs_capped"]:
@@ -386,6 +419,36 @@ def sweep_cmd(campaign_file, output, dry_run, rerun_failed, continue_capped, max
         # exit codes: 0 every job done, 1 some jobs failed (reasons in `impactflow status`),
         # 2 bad input or the folder in use by another sweep (nothing run), 130 interrupted
         sys.exit(1)
+
+
+def _refine_loop(campaign_file, output, camp, ds, run, axis, var, tolerance, max_new):
+    """Rounds of `sweep --refine`: propose points (campaign.refine), record them in refined.json, run them."""
+    from .campaign.refine import propose, record, refined_points
+    added = sum(1 for p in refined_points(camp.output) if p["axis"] == axis)
+    new = 0
+    for round_no in itertools.count(1 + max((p["round"] for p in refined_points(camp.output)), default=0)):
+        if ds.attrs["jobs_failed"]:
+            click.echo(f"# --refine: stopped, {ds.attrs['jobs_failed']} job(s) failed (impactflow status "
+                       f"{campaign_file})")
+            break
+        if new >= max_new:
+            click.echo(f"# --refine: --max-new {max_new} reached")
+            break
+        points = propose(ds, axis, var, tolerance, max_new - new)
+        if not points:
+            click.echo(f"# --refine: every interval of {axis} is within the tolerance {tolerance:g} of {var}: "
+                       f"nothing to add")
+            break
+        record(camp.output, axis, var, tolerance, points, round_no)
+        for p in points:
+            click.echo(f"# --refine round {round_no}: {axis} = {p['value']:g} (between {p['between'][0]:g} and "
+                       f"{p['between'][1]:g}): " + "; ".join(p["reasons"]))
+        new += len(points)
+        camp = _load_campaign(campaign_file, output)
+        ds = run(camp)
+    click.echo(f"# --refine: {new} value(s) of {axis} added this time, {added + new} in all "
+               f"({camp.output / 'refined.json'})")
+    return ds
 
 
 @main.command("status")

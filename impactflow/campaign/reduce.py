@@ -321,9 +321,12 @@ def _add_scaling(ds, camp, dims):
     cls = scaling_class(table["material_class"])
     shape = ds["beta"].shape
     beta, radius = np.full(shape, np.nan), np.full(shape, np.nan)
-    regimes = set()
+    regimes, skipped = set(), set()
     for job in camp.jobs:
         i, d = _index(camp, job), camp.job_dir(job)
+        if job.scene["run"]["dimension"] not in (3, "rz"):
+            skipped.add(str(job.scene["run"]["dimension"]))  # a planar (slab) impact has no point-source scaling
+            continue
         if not (d / "summary.nc").is_file():
             continue
         with xr.open_dataset(d / "summary.nc", decode_times=False) as s:
@@ -345,3 +348,6 @@ def _add_scaling(ds, camp, dims):
                     scaling_regime=", ".join(sorted(regimes)), scaling_launch_angle=table["launch_angle"],
                     scaling_strength=("report.scaling.strength = " + str(table["strength"]) if "strength" in table
                                       else "each job's target.cohesion (damaged cohesion Y_d0)"))
+    if skipped:
+        ds.attrs["scaling_skipped"] = (f"no estimate for dimension {', '.join(sorted(skipped))}: point-source scaling "
+                                       f"is for a sphere hitting a half-space (3-D or RZ)")

@@ -121,7 +121,7 @@ def propose(ds, axis, quantity, tolerance, max_new, resolution_dims=("resolution
                 how = ("the quadratics through the neighbouring triples" if iv["from_triples"]
                        else "half the change (two values: no curvature estimate)")
                 reasons.append(f"{label}: linear interpolation uncertain by {iv['uncertainty']:.4g} "
-                               f"({iv['uncertainty'] / abs(iv['f_mid']):.1%} of {quantity} {iv['f_mid']:.4g}; {how}) "
+                               f"({iv['uncertainty'] / abs(iv['f_mid']):.2%} of {quantity} {iv['f_mid']:.4g}; {how}) "
                                f"> tolerance {tolerance:g}")
             if err is not None and scale < iv["change"] <= iv["error_bars"]:
                 reasons.append(f"{label}: change {iv['change']:.4g} between {iv['lo']:g} and {iv['hi']:g} is not "
