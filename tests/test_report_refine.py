@@ -10,7 +10,7 @@ from impactflow.campaign import CampaignError, load_campaign
 from impactflow.campaign.refine import intervals, propose
 from impactflow.cli import main
 
-from .test_campaign import SCENE, write
+from .test_campaign import write
 
 
 def _grid(x, f, err=None, name="beta"):
