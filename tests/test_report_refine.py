@@ -166,3 +166,18 @@ def test_scaling_inputs_of_an_rz_job_against_hand_values():
     est = beta_minus_one(scaling_class("sand_fly_ash"), x["m"], x["a"], x["delta"], x["rho"], x["U"], x["Y"], x["g"],
                          v_min=x["v_min"])
     assert est["regime"] == "strength" and 0.05 < est["beta_minus_one"] < 1.0
+
+
+def _campaign_files():
+    import tomllib
+    from pathlib import Path
+    root = Path(__file__).resolve().parent.parent / "campaigns"
+    return sorted(p for p in root.glob("*.toml") if "scene" in tomllib.loads(p.read_text()))
+
+
+@pytest.mark.parametrize("path", _campaign_files(), ids=lambda p: p.name)
+def test_every_shipped_campaign_file_loads(path, tmp_path):
+    """Every campaign in campaigns/ passes the checks a sweep makes before compute (its [report] tables and
+    reference CSVs included)."""
+    camp = load_campaign(path, output=tmp_path / "out")
+    assert camp.jobs
