@@ -455,7 +455,7 @@ def make_report(source, outdir=None):
     if "beta_scaling" in ds:
         for sel in _combos(ds, point_dims):
             pt = ds.sel(sel)
-            scaling_rows.append(dict(point=_label(sel, ds), beta_minus_one=float(pt["beta"]) - 1.0,
+            scaling_rows.append(dict(**sel, point=_label(sel, ds), beta_minus_one=float(pt["beta"]) - 1.0,
                                      beta_minus_one_scaling=float(pt["beta_scaling"]) - 1.0,
                                      ratio=(float(pt["beta"]) - 1.0) / (float(pt["beta_scaling"]) - 1.0),
                                      crater_radius_m=float(pt["crater_radius"]),
