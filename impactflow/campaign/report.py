@@ -508,14 +508,14 @@ def make_report(source, outdir=None):
     lines += _refinement_section(ds, folder, table)
     lines += ["## Jobs", "", "(`jobs.csv`; per-job ejecta analysis: `jobs/<id>_ejecta.png` and `.csv`)", "",
               "| point | status | time reached (s) | beta | beta settled | ejecta mass (kg) | "
-              "wall time (s) | reason |", "|---|---|---|---|---|---|---|---|"]
+              "wall time (s) | mu (fit range, m/s) | reason |", "|---|---|---|---|---|---|---|---|---|"]
     csv_rows = []
     for sel, lab in zip(_combos(ds, point_dims), labels):
         pt = ds.sel(sel)
         settled = {1: "yes", 0: "no"}.get(int(pt["beta_settled"].fillna(-1)), "") if "beta_settled" in pt else ""
         reached = float(pt["end_time"]) if "end_time" in pt else float("nan")
         lines.append(f"| {lab} | {str(pt['status'].values)} | {reached:.4g} | {float(pt['beta']):.4f} | {settled} | "
-                     f"{float(pt['ejecta_mass']):.4g} | {float(pt['wall_time']):.1f} | "
+                     f"{float(pt['ejecta_mass']):.4g} | {float(pt['wall_time']):.1f} | {_mu_cell(pt)} | "
                      f"{str(pt['failure_reason'].values)} |")
         csv_rows.append({**{k: v for k, v in sel.items()}, "job_id": str(pt["job_id"].values) if "job_id" in pt else "",
                          "status": str(pt["status"].values), "end_time_s": reached, "beta": float(pt["beta"]),
@@ -537,6 +537,14 @@ def make_report(source, outdir=None):
     md.write_text("\n".join(lines) + "\n")
     written.append(md)
     return written
+
+
+def _mu_cell(pt):
+    """mu +/- its error (fit range) of one job, '' where it has no fit."""
+    if "ejecta_mu" not in pt or not np.isfinite(float(pt["ejecta_mu"])):
+        return ""
+    return (f"{float(pt['ejecta_mu']):.3f} +/- {float(pt['ejecta_mu_error']):.3f} "
+            f"({float(pt['ejecta_mu_v_min']):.3g}-{float(pt['ejecta_mu_v_max']):.3g})")
 
 
 def _projectile_mass(ds, folder):
