@@ -251,6 +251,8 @@ def _time_series(plt, ds, var, ylabel, title):
     settled_label = capped_label = True
     for sel in _combos(ds, list(ds["beta"].dims)):
         y = ds[var].sel(sel).values
+        if var == "ejecta_mass_t":
+            y = np.where(y > 0, y, np.nan)  # log axis: no ejecta yet is left out
         if not np.isfinite(y[pos]).any():
             continue
         line = ax.plot(t[pos] * 1e3, y[pos], _line(sel), label=_label(sel, ds))[0]
@@ -268,8 +270,8 @@ def _time_series(plt, ds, var, ylabel, title):
     ax.set_xscale("log")
     ax.set_xlabel("time since impact (ms, log scale)")
     ax.set_ylabel(ylabel)
-    if var == "ejecta_mass_t":
-        ax.set_yscale("symlog", linthresh=1.0)
+    if var == "ejecta_mass_t" and ax.lines:
+        ax.set_yscale("log")
     ax.set_title(title)
     _legend_below(ax, ncol=2)
     return fig
@@ -404,12 +406,14 @@ def make_report(source, outdir=None):
                          save(_model_difference(plt, ds, others), "beta_model_difference")))
         fig, ax = plt.subplots(figsize=(6, 4.2))
         for sel in _combos(ds, others):
-            ax.plot(ds["alpha0"], ds["ejecta_mass"].sel(sel), "o" + _line(sel), label=_label(sel, ds))
+            y = ds["ejecta_mass"].sel(sel)
+            ax.plot(ds["alpha0"], y.where(y > 0), "o" + _line(sel), label=_label(sel, ds))
             _mark_capped(ax, ds, "alpha0", sel, "ejecta_mass")
         _overlay_reference(ax, ds, "ejecta_mass", "alpha0")
         ax.set_xlabel("initial distention alpha_0")
-        ax.set_ylabel("ejecta mass (kg)")
-        ax.set_yscale("symlog", linthresh=1.0)
+        ax.set_ylabel("ejecta mass (kg; none: left out)")
+        if np.any(ds["ejecta_mass"].values > 0):
+            ax.set_yscale("log")
         _legend_below(ax, ncol=2)
         figs.append(("ejecta mass versus distention", save(fig, "ejecta_vs_distention")))
     fig, ax = plt.subplots(figsize=(6, 4.2))
