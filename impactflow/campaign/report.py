@@ -633,6 +633,9 @@ def _reference_section(ds, table):
     for r in rows:
         pe = f" +/- {r['reference_error']:.4g}" if np.isfinite(r["reference_error"]) else ""
         se = f" +/- {r['simulated_error']:.4g}" if np.isfinite(r["simulated_error"]) else ""
+        if not np.isfinite(r["simulated"]):
+            out.append(f"| {_label(r['point'], ds)} | {r['reference']:.4g}{pe} | not in the campaign (or no result) | | |")
+            continue
         out.append(f"| {_label(r['point'], ds)} | {r['reference']:.4g}{pe} | {r['simulated']:.4g}{se} | "
                    f"{r['difference']:+.4g} | {r['relative']:+.1%} |")
     return out + [""]
