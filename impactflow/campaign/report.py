@@ -185,7 +185,7 @@ def _overlay_reference(ax, ds, quantity, x):
     frame = ref[0]
     yerr = frame[f"{quantity}_error"] if f"{quantity}_error" in frame.columns else None
     ax.errorbar(frame[x], frame[quantity], yerr=yerr, fmt="*", ms=11, color="k", capsize=3,
-                label=f"reference: {ds.attrs.get('reference_label', '')} ({ds.attrs.get('reference_source', '')})")
+                label=f"reference: {ds.attrs.get('reference_label', '')} (source in report.md)")
 
 
 def _beta_vs_distention(plt, ds, others):
