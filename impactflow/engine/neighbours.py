@@ -13,8 +13,8 @@ large-h particles (hot, expanded, ejected) do not inflate every particle's
 search. The occupied cells are sorted by an integer key; the cells within reach are
 scanned as runs along the last axis, each run one contiguous range of the
 sorted particles, found from a dense key -> first-position table (counting
-sort) when the grid has at most DENSE_CELLS_PER_PARTICLE cells per particle,
-else by binary search in the occupied keys (argsort), so memory stays O(N)
+sort) when the grid has at most DENSE_CELLS_PER_PARTICLE cells per particle
+or DENSE_CELLS_ALWAYS cells in all, else by binary search in the occupied keys (argsort), so memory stays O(N)
 whatever the spread (particles thrown far from the target). Along a
 periodic axis (box[d] > 0, domain [0, box[d])) cells wrap and distances use the
 minimum image; open axes use the particles' bounding box.
@@ -29,8 +29,13 @@ from .kernels import SUPPORT
 
 MAX_CELLS_PER_AXIS = 1 << 20  # keeps the linear cell key within int64 in 3-D
 # a dense key -> cell table (int32) is used when the cell grid has at most this many
-# cells per particle (<= 32 B per particle); otherwise binary search in the sorted keys
+# cells per particle (<= 32 B per particle), or at most DENSE_CELLS_ALWAYS cells in all;
+# otherwise binary search in the sorted keys
 DENSE_CELLS_PER_PARTICLE = 8
+# up to 2^22 cells (a 16 MiB table) the dense table is used whatever the particle count: a graded
+# 3-D target with ejecta thrown far (deep_impact.toml at 10 ms: 8.5e3 particles in 8.6e5 cells,
+# 100 per particle) paid a binary search per scanned run, 105 ms a build against 45 ms dense
+DENSE_CELLS_ALWAYS = 1 << 22
 # cell side as a fraction of the median support: 1/2 scans 5^3 cells of side h (3.7x the
 # support volume in candidates) instead of 3^3 cells of side 2h (6.4x)
 CELL_FRACTION = 0.5
@@ -473,7 +478,7 @@ class NeighbourSearch:
         origin, side, ncell = _cell_grid(x, h, box)
         _cell_keys(x, box, origin, side, ncell, self.keys)
         total_cells = int(ncell[0] * ncell[1] * ncell[2])
-        if total_cells <= DENSE_CELLS_PER_PARTICLE * max(n, 1024):
+        if total_cells <= max(DENSE_CELLS_PER_PARTICLE * n, DENSE_CELLS_ALWAYS):
             if self._first.size < total_cells + 1:
                 self._first = np.empty(int(1.25 * total_cells) + 1, np.int32)
             first = self._first[:total_cells + 1]

@@ -37,6 +37,23 @@ def test_neighbours_symmetric_and_spread_bounded():
     assert all(set(idx[start[i]:start[i + 1]].tolist()) == ref[i] for i in range(300))
 
 
+def test_dense_table_over_a_spread_grid_matches_brute_force():
+    # ejecta thrown tens of target sizes away: far more cells than 8 per particle, but under
+    # DENSE_CELLS_ALWAYS, so the dense key table serves (deep_impact.toml at 10 ms: 2.4x faster builds)
+    from impactflow.engine.neighbours import DENSE_CELLS_ALWAYS, DENSE_CELLS_PER_PARTICLE, _cell_grid
+    rng = np.random.default_rng(5)
+    x = rng.random((400, 3))
+    x[:4] *= 12.0
+    h = rng.uniform(0.03, 0.09, 400)
+    _, _, ncell = _cell_grid(x, h, np.zeros(3))
+    cells = int(np.prod(ncell))
+    assert DENSE_CELLS_PER_PARTICLE * 400 < cells <= DENSE_CELLS_ALWAYS  # the case the rule changed
+    start, idx = build_neighbours(x, h, np.zeros(3))
+    ref = brute_force_neighbours(x, h, np.zeros(3))
+    assert all(sorted(idx[start[i]:start[i + 1]].tolist()) == sorted(ref[i]) for i in range(400))
+    assert idx.size > 2 * 400
+
+
 def test_periodic_small_box_no_double_counting():
     # a box only a little longer than twice the support: each cell visited once
     rng = np.random.default_rng(4)
