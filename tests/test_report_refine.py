@@ -55,7 +55,11 @@ def test_error_bars_that_do_not_resolve_a_change_ask_for_a_point():
 
 
 def test_refine_runs_the_added_points_as_ordinary_jobs_and_the_report_marks_them(tmp_path):
-    path = write(tmp_path, "[sweep]\nalpha0 = [1.0, 3.0]\n[execution]\nworkers = 2\n")
+    # one sweep serves the refinement, the reference table and the scaling overlay (the suite's time)
+    (tmp_path / "ref.csv").write_text("# hand-made values\nalpha0,ejecta_mass,ejecta_mass_error\n1.0,2.0,0.5\n3.0,4.0,1.0\n")
+    path = write(tmp_path, "[sweep]\nalpha0 = [1.0, 3.0]\n[execution]\nworkers = 2\n[report.scaling]\n"
+                           "material_class = 'rock'\nstrength = 1.0e5\n[report.reference]\ncsv = 'ref.csv'\n"
+                           "label = 'hand-made'\nsource = 'this test'\n")
     out = tmp_path / "camp"
     r = CliRunner().invoke(main, ["sweep", str(path), "--output", str(out), "--refine", "beta_instantaneous",
                                   "--tolerance", "0.0005", "--max-new", "2"])
@@ -66,6 +70,10 @@ def test_refine_runs_the_added_points_as_ordinary_jobs_and_the_report_marks_them
     ds = xr.open_dataset(out / "campaign.nc")
     assert ds["alpha0"].values.tolist()[:2] == [1.0, 2.0] and ds["alpha0_refined"].sel(alpha0=2.0) == 1
     assert (ds["status"] == "ok").all()
+    assert ds.attrs["scaling_class"] == "rock" and ds.attrs["reference_label"] == "hand-made"
+    # a planar (2-D) impact has no point-source estimate: NaN, and the file says why
+    assert np.isnan(ds["beta_scaling"]).all() and "dimension 2" in ds.attrs["scaling_skipped"]
+    sim = ds["ejecta_mass"].sel(alpha0=[1.0, 3.0]).values.copy()
     ds.close()
     camp = load_campaign(path, output=out)  # the added value is part of the campaign from now on
     assert 2.0 in [j.params["alpha0"] for j in camp.jobs]
@@ -76,6 +84,11 @@ def test_refine_runs_the_added_points_as_ordinary_jobs_and_the_report_marks_them
     md = (out / "report" / "report.md").read_text()
     assert "Points added by `sweep --refine`" in md and "| alpha0 | 2 | 1 | 1-3 |" in md
     assert (out / "report" / "refinement.csv").is_file() and (out / "report" / "beta_vs_distention.svg").is_file()
+    import pandas as pd
+    diff = pd.read_csv(out / "report" / "reference_differences.csv")
+    assert diff["difference"].tolist() == pytest.approx([sim[0] - 2.0, sim[1] - 4.0])
+    assert "## Reference data" in md and "this test" in md
+    assert (out / "report" / "jobs.csv").is_file()
 
 
 @pytest.mark.parametrize("args, words", [
@@ -123,30 +136,6 @@ def test_bad_scaling_table_is_rejected(tmp_path, table, words):
         load_campaign(write(tmp_path, "[sweep]\nalpha0 = [1.0]\n[report.scaling]\n" + table))
     for w in words:
         assert w in str(exc.value)
-
-
-def test_reference_and_scaling_overlay_in_the_report(tmp_path):
-    (tmp_path / "ref.csv").write_text("# hand-made values\nalpha0,ejecta_mass,ejecta_mass_error\n1.0,2.0,0.5\n3.0,4.0,1.0\n")
-    path = write(tmp_path, "[sweep]\nalpha0 = [1.0, 3.0]\n[execution]\nworkers = 2\n[report.scaling]\n"
-                           "material_class = 'rock'\nstrength = 1.0e5\n[report.reference]\ncsv = 'ref.csv'\n"
-                           "label = 'hand-made'\nsource = 'this test'\n")
-    out = tmp_path / "camp"
-    assert CliRunner().invoke(main, ["sweep", str(path), "--output", str(out)]).exit_code == 0
-    ds = xr.open_dataset(out / "campaign.nc")
-    assert ds.attrs["scaling_class"] == "rock" and ds.attrs["reference_label"] == "hand-made"
-    # a planar (2-D) impact has no point-source estimate: NaN, and the file says why
-    assert np.isnan(ds["beta_scaling"]).all() and "dimension 2" in ds.attrs["scaling_skipped"]
-    sim = ds["ejecta_mass"].values.copy()
-    ds.close()
-    r = CliRunner().invoke(main, ["report", str(out / "campaign.nc"), "--output", str(tmp_path / "rep")])
-    assert r.exit_code == 0, r.output
-    import pandas as pd
-    diff = pd.read_csv(tmp_path / "rep" / "reference_differences.csv")
-    assert diff["difference"].tolist() == pytest.approx([sim[0] - 2.0, sim[1] - 4.0])
-    md = (tmp_path / "rep" / "report.md").read_text()
-    assert "## Reference data" in md and "this test" in md
-    assert (tmp_path / "rep" / "reference_differences.csv").is_file()
-    assert (tmp_path / "rep" / "jobs.csv").is_file()
 
 
 def test_scaling_inputs_of_an_rz_job_against_hand_values():
