@@ -422,7 +422,8 @@ def make_report(source, outdir=None):
         y = ds["ejecta_mass_cumulative"].sel(sel).values
         if np.all(~np.isfinite(y)) or not np.any(y > 0):
             continue
-        ax.loglog(ds["ejecta_velocity"], np.where(y > 0, y / (m_p or 1.0), np.nan), _line(sel), label=_label(sel, ds))
+        m_job = _job_projectile_mass(ds, folder, sel) or m_p  # a campaign may sweep the projectile's mass
+        ax.loglog(ds["ejecta_velocity"], np.where(y > 0, y / (m_job or 1.0), np.nan), _line(sel), label=_label(sel, ds))
     ax.set_xlabel("vertical ejection speed threshold v_z (m/s)")
     ax.set_ylabel("M(>v_z) / m_projectile" if m_p else "M(>v_z) (kg)")
     ax.set_title("cumulative ejecta mass at the end time" + (f" (m_projectile = {m_p:.4g} kg)" if m_p else ""))
@@ -549,6 +550,16 @@ def _mu_cell(pt):
         return ""
     return (f"{float(pt['ejecta_mu']):.3f} +/- {float(pt['ejecta_mu_error']):.3f} "
             f"({float(pt['ejecta_mu_v_min']):.3g}-{float(pt['ejecta_mu_v_max']):.3g})")
+
+
+def _job_projectile_mass(ds, folder, sel):
+    """The projectile mass (kg) of one point's job, from its summary.nc; None without one."""
+    jid = str(ds["job_id"].sel(sel).values) if "job_id" in ds else ""
+    path = Path(folder) / "jobs" / jid / "summary.nc"
+    if not jid or not path.is_file():
+        return None
+    with xr.open_dataset(path, decode_times=False) as s:
+        return float(s.attrs.get("projectile_mass", 0.0)) or None
 
 
 def _projectile_mass(ds, folder):
