@@ -123,7 +123,8 @@ def propose(ds, axis, quantity, tolerance, max_new, resolution_dims=("resolution
                 reasons.append(f"{label}: linear interpolation uncertain by {iv['uncertainty']:.4g} "
                                f"({iv['uncertainty'] / abs(iv['f_mid']):.2%} of {quantity} {iv['f_mid']:.4g}; {how}) "
                                f"> tolerance {tolerance:g}")
-            if err is not None and scale < iv["change"] <= iv["error_bars"]:
+            unresolved = err is not None and scale < iv["change"] <= iv["error_bars"]
+            if unresolved:
                 reasons.append(f"{label}: change {iv['change']:.4g} between {iv['lo']:g} and {iv['hi']:g} is not "
                                f"resolved by the error bars (sum {iv['error_bars']:.4g})")
             if not reasons or iv["hi"] - iv["lo"] <= MIN_STEP_SHARE * span * (1 + 1e-9):
@@ -133,8 +134,8 @@ def propose(ds, axis, quantity, tolerance, max_new, resolution_dims=("resolution
                 continue
             c = cands.setdefault(value, dict(value=value, between=[iv["lo"], iv["hi"]], reasons=[], score=0.0))
             c["reasons"] += reasons
-            c["score"] = max(c["score"], iv["uncertainty"] / scale, iv["change"] / scale if len(reasons) > 1 or
-                             iv["uncertainty"] <= scale else 0.0)
+            # rank: the interval's uncertainty (or an unresolved change) in units of the tolerance
+            c["score"] = max(c["score"], max(iv["uncertainty"], iv["change"] if unresolved else 0.0) / scale)
     ranked = sorted(cands.values(), key=lambda c: -c["score"])
     return ranked[:max_new]
 
