@@ -71,6 +71,9 @@ SUMMARY_VARIABLES = {
                                 "v_z >= escape velocity now (counts rebound below the surface)"),
     "ejecta_mass": ("kg", "mass that crossed the ejecta detection surface with speed >= escape velocity "
                           "(2-D: kg per m of depth)"),
+    "ejecta_mass_instantaneous": ("kg", "NOT the ejecta: the mass of every particle with v_z >= escape velocity "
+                                        "now, wherever it is (the reference's 'potentially ejected' mass, Benz & "
+                                        "Jutzi 2007 section 4.2; 2-D: kg per m of depth)"),
     "ejecta_mass_cumulative": ("kg", "cumulative ejecta mass M(>v): crossed mass with crossing speed >= "
                                      "ejecta_velocity"),
     "beta_change_last_fifth": ("1", "relative change of beta over the last fifth of the run so far, "
@@ -404,9 +407,10 @@ class Recorder:
             p_ej[0] = 0.0  # a ring's net radial momentum is zero
         beta, beta_u, beta_e = dg.crossing_momentum_transfer(p_ej, st.projectile_mass, st.impact_velocity)
         # every particle with v_z >= v_esc now: those taken out of the computation with their velocity then
-        beta_i, _ = dg.momentum_transfer(np.concatenate([p.m, self.removed_m]), np.concatenate([p.v, self.removed_v]),
-                                         self.v_esc, st.projectile_mass * np.linalg.norm(st.impact_velocity),
+        m_all, v_all = np.concatenate([p.m, self.removed_m]), np.concatenate([p.v, self.removed_v])
+        beta_i, _ = dg.momentum_transfer(m_all, v_all, self.v_esc, st.projectile_mass * np.linalg.norm(st.impact_velocity),
                                          st.direction)
+        mass_i = dg.ejecta_mass(m_all, v_all, self.v_esc)
         ej = det.ejecta(self.v_esc)
         p_normal = st.projectile_mass * float(-st.impact_velocity[-1])
         _, beta_then, change = dg.beta_change_over_last_fraction(det.time, det.mass, det.velocity[:, -1],
@@ -425,7 +429,7 @@ class Recorder:
                                   lining=p.mat != TARGET)
         mass_e, mom_e, en_e = dg.conservation_errors(self.totals0, sim.totals_with_absorbed())
         vals = dict(beta=beta, beta_change_last_fifth=change, beta_along_impact=beta_u, beta_ejecta_direction=beta_e, beta_instantaneous=beta_i,
-                    ejecta_mass=float(np.sum(det.mass[ej])), crater_depth=depth, crater_radius=radius,
+                    ejecta_mass=float(np.sum(det.mass[ej])), ejecta_mass_instantaneous=mass_i, crater_depth=depth, crater_radius=radius,
                     absorbed_momentum_z=float(sim.absorbed_momentum[-1]), absorbed_energy=sim.absorbed_energy,
                     mass_error=mass_e, momentum_error=mom_e, energy_error=en_e)
         for k, v in vals.items():

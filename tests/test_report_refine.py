@@ -74,7 +74,15 @@ def test_refine_runs_the_added_points_as_ordinary_jobs_and_the_report_marks_them
     # a planar (2-D) impact has no point-source estimate: NaN, and the file says why
     assert np.isnan(ds["beta_scaling"]).all() and "dimension 2" in ds.attrs["scaling_skipped"]
     sim = ds["ejecta_mass"].sel(alpha0=[1.0, 3.0]).values.copy()
+    # the reference paper's "potentially ejected" mass against the job's last snapshot, summed here
+    jid = str(ds["job_id"].sel(alpha0=3.0).values)
+    inst = float(ds["ejecta_mass_instantaneous"].sel(alpha0=3.0))
     ds.close()
+    snap = sorted((out / "jobs" / jid / "snapshots").glob("snap_*.nc"))[-1]
+    with xr.open_dataset(snap, decode_times=False) as s:
+        vz = s["v_y"].values  # 2-D: y is the vertical
+        want = float(s["m"].values[vz >= 5.0].sum())  # run.escape_velocity = 5 m/s
+    assert want > 0 and inst == pytest.approx(want, rel=1e-12)
     camp = load_campaign(path, output=out)  # the added value is part of the campaign from now on
     assert 2.0 in [j.params["alpha0"] for j in camp.jobs]
     r = CliRunner().invoke(main, ["sweep", str(path), "--output", str(out)])

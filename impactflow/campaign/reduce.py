@@ -45,6 +45,8 @@ FINAL_VARIABLES = {
     "beta_ejecta_direction": ("1", "DART-definition beta (Cheng et al. 2023) along the net ejecta momentum"),
     "beta_instantaneous": ("1", "NOT a momentum transfer: the instantaneous v_z >= v_esc criterion"),
     "ejecta_mass": ("kg", "mass that crossed the detection surface with speed >= escape velocity, end time"),
+    "ejecta_mass_instantaneous": ("kg", "NOT the ejecta: mass with v_z >= escape velocity at the end time, wherever "
+                                        "it is (the reference's 'potentially ejected' mass)"),
     "crater_radius": ("m", "crater radius at the end time"),
     "crater_depth": ("m", "crater depth at the end time"),
     "mass_error": ("1", "relative error of the total mass"),

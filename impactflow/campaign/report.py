@@ -410,6 +410,15 @@ def make_report(source, outdir=None):
             ax.plot(ds["alpha0"], y.where(y > 0), "o" + _line(sel), label=_label(sel, ds))
             _mark_capped(ax, ds, "alpha0", sel, "ejecta_mass")
         _overlay_reference(ax, ds, "ejecta_mass", "alpha0")
+        ref = reference_frame(ds)
+        if ref is not None and ref[2] == "ejecta_mass_instantaneous" and "ejecta_mass_instantaneous" in ds:
+            # the reference counts what moves faster than v_esc now (not what crossed): that curve beside it
+            fine, _ = _finest(ds, others)
+            for sel in _combos(ds, [d for d in others if d not in fine]):
+                y = ds["ejecta_mass_instantaneous"].sel({**sel, **fine})
+                ax.plot(ds["alpha0"], y.where(y > 0), "s--", mfc="none",
+                        label=f"{_label(sel, ds)}: v_z >= v_esc now, wherever (not crossed)")
+            _overlay_reference(ax, ds, "ejecta_mass_instantaneous", "alpha0")
         ax.set_xlabel("initial distention alpha_0")
         ax.set_ylabel("ejecta mass (kg; none: left out)")
         if np.any(ds["ejecta_mass"].values > 0):

@@ -11,7 +11,7 @@
 
 The CSV has a header row; ``#`` lines are comments.  Its columns are campaign axes (at least one, each a
 dimension of campaign.nc, e.g. ``alpha0``), one quantity (:data:`REFERENCE_QUANTITIES`: ``beta``,
-``ejecta_mass`` kg or ``crater_radius`` m) and optionally ``<quantity>_error`` (the same unit).  Everything is
+``ejecta_mass`` kg, ``ejecta_mass_instantaneous`` kg or ``crater_radius`` m) and optionally ``<quantity>_error`` (the same unit).  Everything is
 checked when the campaign file is read, before any compute.
 """
 from __future__ import annotations
@@ -19,7 +19,7 @@ from __future__ import annotations
 from pathlib import Path
 
 #: the campaign.nc variables a reference CSV may give, with their units
-REFERENCE_QUANTITIES = {"beta": "1", "ejecta_mass": "kg", "crater_radius": "m"}
+REFERENCE_QUANTITIES = {"beta": "1", "ejecta_mass": "kg", "ejecta_mass_instantaneous": "kg", "crater_radius": "m"}
 
 REPORT_KEYS = ("note", "scaling", "reference")
 SCALING_KEYS = {"material_class": str, "strength": float, "launch_angle": float}
