@@ -19,6 +19,8 @@ import argparse
 import numpy as np
 import xarray as xr
 
+from impactflow.diagnostics.ejecta_analysis import launch_radius
+
 BANDS = ((100.0, np.inf), (30.0, 100.0), (10.0, 30.0), (3.0, 10.0), (0.1, 3.0))
 #: launch-radius bands of the near field (m; the impactor's radius is 0.42 m)
 RADIUS_BANDS = ((0.0, 0.5), (0.5, 0.6), (0.6, 0.7), (0.7, 0.8), (0.8, 1.0), (1.0, 1.3))
@@ -35,7 +37,7 @@ def run(folder, until, height):
     with xr.open_dataset(f"{folder}/ejecta.nc", decode_times=False) as e:
         k = np.asarray(e["time"].values, float) <= until
         m, vz, vr, r = (e[name].values[k] for name in ("mass", "v_z", "v_r", "r"))
-    return m, np.hypot(vz, vr), np.abs(r - height * vr / vz), vz
+    return m, np.hypot(vz, vr), np.abs(launch_radius(r, height, vr, vz)), vz
 
 
 def row(label, m, v, x0, vz, momentum):

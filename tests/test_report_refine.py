@@ -178,3 +178,13 @@ def test_every_shipped_campaign_file_loads(path, tmp_path):
     reference CSVs included)."""
     camp = load_campaign(path, output=tmp_path / "out")
     assert camp.jobs
+
+
+def test_a_damaged_refinement_record_stops_the_campaign(tmp_path):
+    path = write(tmp_path, "[sweep]\nalpha0 = [1.0, 3.0]\n")
+    (tmp_path / "c").mkdir()
+    (tmp_path / "c" / "refined.json").write_text("{not json")
+    with pytest.raises(CampaignError, match="refined.json"):
+        load_campaign(path)
+    r = CliRunner().invoke(main, ["sweep", str(path)])
+    assert r.exit_code == 2 and "Traceback" not in r.output

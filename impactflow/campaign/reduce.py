@@ -261,17 +261,14 @@ def _add_richardson(ds, camp, rdim, finished, settled):
 MU_FIT_FRACTION = (0.05, 0.5)
 
 
-def _job_dir_of(camp, dims):
-    return {_index(camp, job): camp.job_dir(job) for job in camp.jobs}
-
-
 def _add_ejecta_fits(ds, camp, dims, status):
     """ejecta_mu (HH2011's mu from the slope of M(>v) proportional to v^(-3 mu), the crossing speeds), its
     standard error and its fit range, per job from its ejecta.nc."""
     from ..diagnostics.ejecta_analysis import speed_power_law
     shape = ds["beta"].shape
     out = {k: np.full(shape, np.nan) for k in ("ejecta_mu", "ejecta_mu_error", "ejecta_mu_v_min", "ejecta_mu_v_max")}
-    for i, d in _job_dir_of(camp, dims).items():
+    for job in camp.jobs:
+        i, d = _index(camp, job), camp.job_dir(job)
         if status[i] not in STATES_WITH_RESULTS or not (d / "ejecta.nc").is_file() or not (d / "summary.nc").is_file():
             continue
         try:
@@ -290,8 +287,9 @@ def _add_ejecta_fits(ds, camp, dims, status):
     ds["ejecta_mu"] = (dims, out["ejecta_mu"], {"units": "1", "long_name": "scaling exponent mu from the ejecta's "
                                                 "speed distribution, M(>v)/m_projectile = C v^(-3 mu) (Housen & "
                                                 "Holsapple 2011), least squares in log-log " + fit_range})
-    ds["ejecta_mu_error"] = (dims, out["ejecta_mu_error"], {"units": "1", "long_name": "standard error of ejecta_mu "
-                                                            "(the fit's; the choice of fit range is not in it)"})
+    ds["ejecta_mu_error"] = (dims, out["ejecta_mu_error"], {"units": "1", "long_name": "error of ejecta_mu: the larger of "
+                                                            "the least-squares standard error and the change of mu "
+                                                            "with the fit window halved or doubled"})
     ds["ejecta_mu_v_min"] = (dims, out["ejecta_mu_v_min"], {"units": "m s-1", "long_name": "slowest speed in the mu fit"})
     ds["ejecta_mu_v_max"] = (dims, out["ejecta_mu_v_max"], {"units": "m s-1", "long_name": "fastest speed in the mu fit"})
 

@@ -284,7 +284,10 @@ def load_campaign(path, output=None):
         report = check_report(dict(data.get("report", {})), path.parent, axis_names)
     except ReportInputError as exc:
         raise CampaignError(f"{where}: {exc}") from None
-    refined = read_refined(out, where)
+    try:
+        refined = read_refined(out, where)
+    except ValueError as exc:  # a damaged refined.json: a clear message, exit 2, nothing run
+        raise CampaignError(str(exc)) from None
     for name, (t, k), values in axes:
         added = [v for v in refined.get(name, []) if v not in values]
         if added:  # points `impactflow sweep --refine` added along this axis: ordinary jobs of the same store
