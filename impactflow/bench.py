@@ -386,7 +386,7 @@ def _interacting_fraction(sim):
     if sim._nbr is None:
         return 1.0
     start, idx = sim._nbr
-    if sim.rz:
+    if sim.axis is not None:  # RZ or a half domain: the lists are over the mirror images too
         sim.axis.build(sim.p, sim.verlet.ghosts)
         x, h = sim.axis.x, sim.axis.h
     else:

@@ -327,8 +327,11 @@ class Recorder:
         self.setup = setup
         self.v_esc = v_esc
         self.totals0 = totals0
+        # the one place that turns the simulated particles' figures into the whole body's (a half domain
+        # mirrored in y = 0: masses x 2, a pair's p_y 0; RZ: a ring's p_r 0), diagnostics.symmetry
+        self.whole = dg.WholeBody(setup.symmetry, setup.physics.geometry)
         self.detector = dg.EjectaDetector(n, setup.particles.dim, setup.ejecta_height, setup.ejecta_shape,
-                                          setup.ejecta_centre, setup.ejecta_radius)
+                                          setup.ejecta_centre, setup.ejecta_radius, mass_factor=self.whole.factor)
         self.rows = {k: [] for k in SUMMARY_VARIABLES if k != "ejecta_mass_cumulative"}
         self.rows.update({k: [] for k in COST_VARIABLES})
         self.cost = StepCost(setup)
@@ -383,15 +386,16 @@ class Recorder:
         labels = coarsen.proximity_groups(p.x, p.extra["spacing0"], p.mat, eligible, factor, labels)
         labels = coarsen.attach_singles(p.x, p.m, p.extra["spacing0"], p.mat, eligible, factor, labels)
         n_before = p.n
-        ke = float(np.sum(0.5 * p.m * np.sum(p.v * p.v, axis=1)))
-        mass0, mom0, energy0 = sim.totals()
+        ke = float(self.whole.factor * np.sum(0.5 * p.m * np.sum(p.v * p.v, axis=1)))
+        mass0, mom0, energy0 = self.whole.totals(sim.totals())
         keep, heat = sim.merge_particles(labels)
         det.state = det.state[keep]
         self.cost.subset(keep)
         _subset_setup(st, keep)
         if sim.h_cap is not None:
             st.h_cap = sim.h_cap
-        mass1, mom1, energy1 = sim.totals()
+        mass1, mom1, energy1 = self.whole.totals(sim.totals())
+        heat = float(self.whole.mass(heat))
         return dict(time=float(sim.time), factor=int(factor), particles_before=int(n_before), particles_after=int(p.n),
                     groups=coarsen.group_count(labels), groups_split=int(n_split),
                     groups_by_position=coarsen.group_count(labels) - n_lagrangian,
@@ -402,12 +406,12 @@ class Recorder:
     def record(self, sim):
         p, st, det = sim.p, self.setup, self.detector
         det.update(p.x, p.v, p.m, sim.time, p.extra.get("id"), p.mat)
-        p_ej = np.array(det.momentum(self.v_esc), dtype=float)
-        if st.physics.geometry == "rz":
-            p_ej[0] = 0.0  # a ring's net radial momentum is zero
+        whole = self.whole
+        # the crossings book whole-body masses; a ring's net radial momentum, a mirrored pair's p_y, is zero
+        p_ej = whole.cancel(det.momentum(self.v_esc))
         beta, beta_u, beta_e = dg.crossing_momentum_transfer(p_ej, st.projectile_mass, st.impact_velocity)
         # every particle with v_z >= v_esc now: those taken out of the computation with their velocity then
-        m_all, v_all = np.concatenate([p.m, self.removed_m]), np.concatenate([p.v, self.removed_v])
+        m_all, v_all = whole.mass(np.concatenate([p.m, self.removed_m])), np.concatenate([p.v, self.removed_v])
         beta_i, _ = dg.momentum_transfer(m_all, v_all, self.v_esc, st.projectile_mass * np.linalg.norm(st.impact_velocity),
                                          st.direction)
         mass_i = dg.ejecta_mass(m_all, v_all, self.v_esc)
@@ -424,13 +428,16 @@ class Recorder:
             sp = p.extra["spacing0"]
         else:
             sp = None if st.h_cap is None else st.spacing * st.h_cap / st.h_cap[int(np.argmin(r0))]
-        depth, radius = dg.crater(p.x, p.v, p.mat == TARGET, self.v_esc, st.spacing, st.impact_point, det.gone,
-                                  spacing=sp, rho=p.rho, rho_min=CRATER_RHO_FRACTION * st.materials[0].bulk_density,
-                                  lining=p.mat != TARGET)
-        mass_e, mom_e, en_e = dg.conservation_errors(self.totals0, sim.totals_with_absorbed())
+        # the crater of the whole body: a half domain's particles with their mirror images
+        xc, vc, target_c, gone_c, sp_c, rho_c = whole.images(p.x, p.v, p.mat == TARGET, det.gone, sp, p.rho)
+        depth, radius = dg.crater(xc, vc, target_c, self.v_esc, st.spacing, st.impact_point, gone_c,
+                                  spacing=sp_c, rho=rho_c, rho_min=CRATER_RHO_FRACTION * st.materials[0].bulk_density,
+                                  lining=~target_c)
+        mass_e, mom_e, en_e = dg.conservation_errors(whole.totals(self.totals0), whole.totals(sim.totals_with_absorbed()))
         vals = dict(beta=beta, beta_change_last_fifth=change, beta_along_impact=beta_u, beta_ejecta_direction=beta_e, beta_instantaneous=beta_i,
                     ejecta_mass=float(np.sum(det.mass[ej])), ejecta_mass_instantaneous=mass_i, crater_depth=depth, crater_radius=radius,
-                    absorbed_momentum_z=float(sim.absorbed_momentum[-1]), absorbed_energy=sim.absorbed_energy,
+                    absorbed_momentum_z=float(whole.factor * sim.absorbed_momentum[-1]),
+                    absorbed_energy=float(whole.mass(sim.absorbed_energy)),
                     mass_error=mass_e, momentum_error=mom_e, energy_error=en_e)
         for k, v in vals.items():
             self.rows[k].append(float(v))
@@ -488,6 +495,7 @@ class Recorder:
                                                           "long_name": "ejecta speed threshold at crossing"}),
         })
         ds.attrs.update(clean_attrs(attrs))
+        ds.attrs.update(self.whole.describe())
         ds.attrs["title"] = "impactflow run: diagnostics time series (beta, ejecta mass, crater, conservation)"
         return ds
 
@@ -501,7 +509,8 @@ class Recorder:
         mat = det.material
         dv = {"particle": ("crossing", det.index, {"units": "1", "long_name": "particle index"}),
               "time": ("crossing", det.time, {"units": "s", "long_name": "time of crossing since the start of the run"}),
-              "mass": ("crossing", det.mass, {"units": "kg", "long_name": "particle mass"}),
+              "mass": ("crossing", det.mass, {"units": "kg", "long_name": "particle mass" if not self.whole.mirror_y
+                                              else "mass of the particle and its mirror image in y = 0"}),
               "material": ("crossing", mat, {"long_name": "material index (0 target, 1 projectile)",
                                              "flag_values": np.arange(len(IMPACT_MATERIALS), dtype=mat.dtype),
                                              "flag_meanings": cf.flag_meanings(IMPACT_MATERIALS)}),
@@ -529,6 +538,7 @@ class Recorder:
         ds.attrs.update(detection_surface=det.shape, ejecta_height=det.height, ejecta_height_units="m",
                         escape_velocity=v_esc, escape_velocity_units="m s-1",
                         title="impactflow run: crossings of the ejecta detection surface")
+        ds.attrs.update(self.whole.describe())
         return ds
 
 
@@ -804,7 +814,7 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
                       projectile_cppr=setup.projectile_cppr, projectile_radius=setup.projectile_radius,
                       projectile_radius_units="m", coarse_spacing=setup.coarse_spacing,
                       coarse_spacing_units="m",
-                      spacing_units="m", dimension=setup.physics.dim)
+                      spacing_units="m", dimension=setup.physics.dim, symmetry=setup.symmetry)
     provenance = dict(version=__version__, **env, scene=scene, seed=run["seed"], threads=attrs_base["threads"])
     attrs_base["provenance"] = provenance
 
@@ -831,7 +841,11 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
                             S=None if p.S is None else p.S[sl], D13=None if p.D13 is None else p.D13[sl],
                             alpha=None if p.alpha is None else p.alpha[sl])
             (outdir / "snapshots").mkdir(exist_ok=True)
-            snap = particles_dataset(sub, sim.P[sl], attrs=dict(time=sim.time, stride=stride),
+            snap_attrs = dict(time=sim.time, stride=stride)
+            if setup.symmetry == "mirror_y":  # the simulated half; ParaView's Reflect filter (plane Y) shows the whole
+                snap_attrs.update(symmetry="mirror_y", symmetry_description="the half y >= 0 of a body mirror "
+                                  "symmetric about y = 0 (masses are the half's particles')")
+            snap = particles_dataset(sub, sim.P[sl], attrs=snap_attrs,
                                      geometry=sim.ph.geometry, time=sim.time, title="impactflow run: particle snapshot")
             write_netcdf(snap, outdir / "snapshots" / f"snap_{k:04d}.nc")
             vtu = write_vtu(snap, outdir / "snapshots" / f"snap_{k:04d}.vtu")

@@ -94,7 +94,8 @@ def test_an_astronomical_spacing_is_refused_before_compute(tmp_path):
     # raising max_particles leaves the memory guard: 4.5e14 particles are not refused as a count any more
     with pytest.raises(SceneError, match=r"would need about .* GB \(4.52e\+14 particles"):
         scene_load.check_memory(load_scene(QS, ["resolution.projectile_cppr=0", "resolution.spacing=1e-4",
-                                                "resolution.max_particles=1000000000000000"]), "qs")
+                                                "resolution.max_particles=1000000000000000",
+                                                "run.symmetry=none"]), "qs")  # mirror_y: half of them
 
 
 def test_sweep_refuses_every_job_over_the_limit_before_any_starts(tmp_path, monkeypatch):
@@ -144,11 +145,14 @@ def test_max_memory_gb_changes_no_job_id_nor_campaign_identity(tmp_path):
     assert [j.legacy_id for j in camp.jobs] == ["3eccace0f37f", "531c7e1ceb57"]
     assert camp.legacy_identity == "4cbd47f11eb74a2d"
     assert [j.id for j in camp.jobs] == ["8e144887d699", "ac4abcd61c89"] and camp.identity == "b69657c76c42429a"
-    qs = load_campaign(ROOT / "campaigns" / "quickstart_3d.toml")  # the 3-D quickstart of before
-    assert [j.legacy_id for j in qs.jobs] == ["54b50a267d85", "df5b0283f79e", "20013b9eabe9", "d05f6a969518",
-                                              "6792c1145d08", "05a121bd401c"] and qs.legacy_identity == "7b9fbf63ed87226c"
-    assert [j.id for j in qs.jobs] == ["4fe8d36b128d", "26ce6d6bdc5e", "55e5dcbc9d3c", "23319f6aa630",
-                                       "58205b256d2a", "f58612b718c2"] and qs.identity == "05ac0dba5d649be9"
+    # the 3-D quickstart: since run.symmetry (issue 31) it resolves to the half domain mirrored in y = 0 (run.symmetry
+    # = 'mirror_y', a new physics and lattice, so new ids; until then its ids were 4fe8d36b128d, 26ce6d6bdc5e, 55e5dcbc9d3c,
+    # 23319f6aa630, 58205b256d2a, f58612b718c2, identity 05ac0dba5d649be9)
+    qs = load_campaign(ROOT / "campaigns" / "quickstart_3d.toml")
+    assert [j.legacy_id for j in qs.jobs] == ["beccadea27c1", "55a830947905", "0f6e0c2d4c28", "95a16c0e7243",
+                                              "56289786816b", "542397d4c56c"] and qs.legacy_identity == "8298834b1063e310"
+    assert [j.id for j in qs.jobs] == ["040400505c7f", "98f93f32b1d7", "14791a93d121", "d56b5ffdae7c",
+                                       "e7882655a69d", "2579e801db88"] and qs.identity == "1dcb69d9c453d7fe"
     assert "max_memory_gb" not in camp.jobs[0].scene["resolution"]  # unset: not in the resolved scene
     # set in the campaign file: the same jobs, the same folder
     raised = load_campaign(write(tmp_path, "[sweep]\nalpha0 = [1.0, 1.5]\n",

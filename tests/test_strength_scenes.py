@@ -62,6 +62,8 @@ def test_unset_strength_keys_leave_job_ids_unchanged():
     from impactflow.campaign import load_campaign
     camp = load_campaign(Path(__file__).resolve().parents[1] / "campaigns" / "quickstart_3d.toml")
     ids = {j.legacy_id for j in camp.jobs}  # the ids before run.end_time left them (2026-12-24)
-    assert ids == {"54b50a267d85", "df5b0283f79e", "20013b9eabe9", "d05f6a969518", "05a121bd401c", "6792c1145d08"}
+    # since run.symmetry (issue 31) the 3-D quickstart resolves to the half domain mirrored in y = 0: new physics, new
+    # ids (before: 54b50a267d85, df5b0283f79e, 20013b9eabe9, d05f6a969518, 05a121bd401c, 6792c1145d08)
+    assert ids == {"beccadea27c1", "55a830947905", "0f6e0c2d4c28", "95a16c0e7243", "56289786816b", "542397d4c56c"}
     base = load_scene(tiny())
     assert job_id(base) != job_id(load_scene(tiny(target__strength_model="collins")))

@@ -3,6 +3,7 @@
 * :mod:`.ejecta`: the ejecta detector, beta, ejecta mass, M(>v);
 * :mod:`.crater`: the crater profile;
 * :mod:`.conservation`: momentum and energy drift;
+* :mod:`.symmetry`: the whole body from a half domain mirrored in y = 0 (`WholeBody`);
 * :mod:`.convergence`: Richardson extrapolation over resolution;
 * :mod:`.ejecta_analysis`: the crossings analysed: back-projected launch radius, the speed power law (mu),
   the share of beta - 1 by launch radius and by speed;
@@ -27,11 +28,12 @@ from .ejecta import (
     ejecta_mass,
     momentum_transfer,
 )
+from .symmetry import WholeBody
 
 __all__ = [
     "EJECTA_VELOCITY_GRID", "FATE_LANDS", "FATE_NAMES", "SETTLING_FRACTION", "ballistic_fate", "EjectaDetector",
     "beta_change_over_last_fraction", "beta_settled",
     "crossing_cumulative_mass", "crossing_momentum_transfer",
     "cumulative_ejecta_mass", "ejecta_mask", "ejecta_mass", "momentum_transfer", "crater",
-    "conservation_errors", "richardson",
+    "conservation_errors", "richardson", "WholeBody",
 ]

@@ -89,6 +89,7 @@ class EjectaDetector:
     """Records the particles that leave the target through the ejecta detection surface.
 
     shape: 'plane' (z = height, m) or 'sphere' (|x - centre| = radius + height).
+    mass_factor: the whole-body mass a particle's crossing books per kg of its own (2: a half domain).
     `update(x, v, m, t, ids, mat)` after every step; state per particle: 0 above the surface
     and not yet below it, 1 below, 2 crossed.  Crossings (particle id, time s, mass kg,
     position m, velocity m/s, material) accumulate in order.  A crossed particle taken out of the
@@ -98,8 +99,11 @@ class EjectaDetector:
 
     BELOW, CROSSED = 1, 2
 
-    def __init__(self, n, dim, height, shape="plane", centre=None, radius=0.0):
+    def __init__(self, n, dim, height, shape="plane", centre=None, radius=0.0, mass_factor=1.0):
         self.height = float(height)
+        # a crossing books mass_factor x the particle's mass: 2 for a half domain mirrored in y = 0, whose
+        # particle crosses with its image (`diagnostics.symmetry.WholeBody.factor`)
+        self.mass_factor = float(mass_factor)
         self.shape = shape
         self.centre = np.zeros(dim) if centre is None else np.asarray(centre, float)
         self.radius = float(radius)
@@ -141,7 +145,7 @@ class EjectaDetector:
             k = new.size
             self.index = np.concatenate([self.index, new if ids is None else ids[new]])
             self.time = np.concatenate([self.time, np.full(k, float(t))])
-            self.mass = np.concatenate([self.mass, m[new]])
+            self.mass = np.concatenate([self.mass, self.mass_factor * m[new]])
             self.position = np.concatenate([self.position, x[new]])
             self.velocity = np.concatenate([self.velocity, v[new]])
             self.material = np.concatenate([self.material, np.zeros(k, np.int64) if mat is None else mat[new]])

@@ -44,6 +44,14 @@ unchanged), so the sums see the even extension of rho, P, S_rr, S_zz, S_tt and
 the odd one of v_r and S_rz.  A particle that ends a step at r < 0 is
 reflected back.
 
+The same image machinery (`MirrorExtension`) serves the 3-D half domain (``physics.symmetry =
+'mirror_y'``): only the particles with y >= 0 are simulated, the sums see their mirror images
+across the plane y = 0 (y -> -y, v_y -> -v_y, S_xy -> -S_xy, S_yz -> -S_yz; mass, the scalars and
+the diagonal of S unchanged), without ring factors or hoop terms.  A particle that ends a step at
+y < 0 is reflected back, its S_xy and S_yz flipped with v_y.  Pair terms are antisymmetric and an
+image's force is the mirror of its original's, so p_x, p_z and the total energy of the half are
+conserved to round-off, and the whole body's p_y is zero.
+
 G is dropped (taken as 0) where it is negative for a particle moving towards the axis
 (v_r < 0).  The continuum factor is positive; the discrete sum goes negative where a compressed
 particle by the axis has sparse outer neighbours, and then the hoop stress of a pressure P > 0
@@ -82,16 +90,26 @@ R_FLOOR_FRACTION = 0.05
 R_FLOOR_FRACTION_CONTINUITY = 0.25
 
 
-def ghost_indices(x, h):
-    """Indices of the particles whose mirror image across r = 0 some particle can reach.
+def ghost_indices(x, h, axis=0):
+    """Indices of the particles whose mirror image across the plane x[axis] = 0 some particle can reach.
 
     The neighbour search keeps a pair when its distance is below SUPPORT/2 (h_i + h_j);
-    particle i and the mirror of j are r_i + r_j apart, so j is needed exactly when
+    particle i and the mirror of j are r_i + r_j apart (r = x[:, axis] >= 0: the radius in RZ, y in
+    a 3-D half domain), so j is needed exactly when
     r_j - (SUPPORT/2) h_j < max_i ((SUPPORT/2) h_i - r_i)."""
     half = 0.5 * SUPPORT
-    r = x[:, 0]
+    r = x[:, axis]
     slack = float(np.max(half * h - r)) if r.size else 0.0
     return np.nonzero(r - half * h < slack)[0]
+
+
+def mirror_positions(x, g, axis, out):
+    """out[:n] = x, out[n:] = the mirror images of the particles g across x[axis] = 0 (m); returns out."""
+    n = x.shape[0]
+    out[:n] = x
+    out[n:] = x[g]
+    out[n:, axis] *= -1.0
+    return out
 
 
 @njit(cache=True, parallel=True)
@@ -134,36 +152,48 @@ def hoop_terms(x, v, rho, h, P, S, scale, drho_area, ring_grad, drho, dv, de, gr
 
 
 @njit(cache=True, parallel=True)
-def reflect_at_axis(x, v):
-    """Particles that ended a step at r < 0 are reflected back (r -> -r, v_r -> -v_r)."""
+def reflect_at_plane(x, v, axis, S=None):
+    """Particles that ended a step at x[axis] < 0 are reflected back (x_a -> -x_a, v_a -> -v_a and, when S
+    (N,3,3) is given, its components S_ab, S_ba (b != a, b < x.shape[1]) flipped: the mirror image's state)."""
+    d = x.shape[1]
     for i in prange(x.shape[0]):
-        if x[i, 0] < 0.0:
-            x[i, 0] = -x[i, 0]
-            v[i, 0] = -v[i, 0]
+        if x[i, axis] < 0.0:
+            x[i, axis] = -x[i, axis]
+            v[i, axis] = -v[i, axis]
+            if S is not None:
+                for b in range(d):
+                    if b != axis:
+                        S[i, axis, b] = -S[i, axis, b]
+                        S[i, b, axis] = -S[i, b, axis]
 
 
-class AxisExtension:
-    """The real particles plus their mirror images across the axis, for one rate evaluation.
+class MirrorExtension:
+    """The real particles plus their mirror images across the plane x[axis] = 0, for one rate evaluation.
 
-    Buffers are kept between evaluations and regrown only when the ghost count grows."""
+    RZ: axis 0 (r), dim 2, ``ring`` on (ring factors 2 pi |r|, area masses m / ring); a 3-D half domain
+    (physics.symmetry = 'mirror_y'): axis 1 (y), dim 3, no ring (mu = m).  An image has its original's
+    mass, scalars and diagonal stress; its position, velocity and the stress components S_ab, S_ba
+    (b != a) change sign along the axis.  Buffers are kept between evaluations and regrown only when
+    the ghost count grows."""
 
-    def __init__(self, floor_fraction=R_FLOOR_FRACTION):
+    def __init__(self, floor_fraction=R_FLOOR_FRACTION, axis=0, dim=2, ring=True):
         self.n_ext = -1
-        self.floor_fraction = floor_fraction  # of h: the least radius in 2 pi r and 1/r
+        self.floor_fraction = floor_fraction  # of h: the least radius in 2 pi r and 1/r (ring only)
+        self.axis, self.dim, self.use_ring = int(axis), int(dim), bool(ring)
 
     def build(self, p, ghosts=None):
-        """Positions, velocities, h and area masses of the extended set; returns self.
+        """Positions, velocities, h and (area) masses of the extended set; returns self.
 
         ghosts: the indices of the mirrored particles (None: those some particle can reach now,
         `ghost_indices`; reused neighbour lists pass the set they were built with)."""
-        n = p.n
-        g = ghost_indices(p.x, p.h) if ghosts is None else ghosts
+        n, d, a = p.n, self.dim, self.axis
+        g = ghost_indices(p.x, p.h, a) if ghosts is None else ghosts
         self.g = g
         ne = n + g.size
         if ne > self.n_ext:
             cap = int(1.1 * ne) + 16
-            self._x = np.empty((cap, 2))
-            self._v = np.empty((cap, 2))
+            self._x = np.empty((cap, d))
+            self._v = np.empty((cap, d))
             self._h = np.empty(cap)
             self._mu = np.empty(cap)
             self._m = np.empty(cap)
@@ -179,35 +209,34 @@ class AxisExtension:
             self._cs = np.empty(cap)
             self._scale = np.empty(cap)
             self._S = np.empty((cap, 3, 3))
+            self._art = np.zeros((cap, 3, 3))
             self._drho = np.empty(cap)
-            self._dv = np.empty((cap, 2))
+            self._dv = np.empty((cap, d))
             self._de = np.empty(cap)
             self._mu_max = np.empty(cap)
             self._visc_c = np.empty(cap)
-            self._gradv = np.zeros((cap, 2, 2))
-            self._corr = np.zeros((cap, 2, 2))
+            self._gradv = np.zeros((cap, d, d))
+            self._corr = np.zeros((cap, d, d))
             self.n_ext = cap
         self.ne = ne
-        x = self.x = self._x[:ne]
-        v = self.v = self._v[:ne]
+        x = self.x = mirror_positions(p.x, g, a, self._x[:ne])
+        self.v = mirror_positions(p.v, g, a, self._v[:ne])
         self.h = self._h[:ne]
-        x[:n] = p.x
-        x[n:, 0] = -p.x[g, 0]
-        x[n:, 1] = p.x[g, 1]
-        v[:n] = p.v
-        v[n:, 0] = -p.v[g, 0]
-        v[n:, 1] = p.v[g, 1]
         self.h[:n] = p.h
         self.h[n:] = p.h[g]
         self.m = self._m[:ne]
         self.m[:n] = p.m
         self.m[n:] = p.m[g]
-        self.ring = self._ring[:ne]
-        ring_factors(x, self.h, self.floor_fraction, self.ring)
-        self.mu = self._mu[:ne]
-        np.divide(self.m, self.ring, out=self.mu)
-        self.drho_area = self._drho_area[:ne]
-        self.ring_grad = self._ring_grad[:ne]
+        if self.use_ring:
+            self.ring = self._ring[:ne]
+            ring_factors(x, self.h, self.floor_fraction, self.ring)
+            self.mu = self._mu[:ne]
+            np.divide(self.m, self.ring, out=self.mu)
+            self.drho_area = self._drho_area[:ne]
+            self.ring_grad = self._ring_grad[:ne]
+        else:  # cartesian images: the masses themselves, no ring outputs
+            self.ring = self.drho_area = self.ring_grad = None
+            self.mu = self.m
         self.drho = self._drho[:ne]
         self.dv = self._dv[:ne]
         self.de = self._de[:ne]
@@ -219,9 +248,9 @@ class AxisExtension:
         return self
 
     def fill_state(self, p, P, cs, scale, conduction=False, balsara=None):
-        """rho, P, cs, the stress scale, S (mirrored: S_rz -> -S_rz) and the viscosity switch's alpha
-        (when the particles carry one) of the extended set, and e and the material with
-        ``conduction`` (the artificial conductivity's inputs; else None)."""
+        """rho, P, cs, the stress scale, S (mirrored: S_ab, S_ba -> -S_ab, -S_ba for b != axis) and the
+        viscosity switch's alpha (when the particles carry one) of the extended set, and e and the material
+        with ``conduction`` (the artificial conductivity's inputs; else None)."""
         n, g = p.n, self.g
         self.rho[:n] = p.rho
         self.rho[n:] = p.rho[g]
@@ -259,6 +288,13 @@ class AxisExtension:
             S = self.S = self._S[:self.ne]
             S[:n] = p.S
             S[n:] = p.S[g]
-            S[n:, 0, 1] *= -1.0
-            S[n:, 1, 0] *= -1.0
+            a = self.axis
+            for b in range(self.dim):
+                if b != a:
+                    S[n:, a, b] *= -1.0
+                    S[n:, b, a] *= -1.0
         return self
+
+    def art_buffer(self):
+        """The extended set's artificial-stress array (ne, 3, 3), filled by the caller."""
+        return self._art[:self.ne]

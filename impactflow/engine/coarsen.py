@@ -30,6 +30,8 @@ here are pure numpy; `engine.simulation.Simulation.merge_particles` applies them
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 #: a particle joins the coarsening where its initial spacing is below this share of the new cell
@@ -62,6 +64,10 @@ def lattice_groups(x0, spacing0, mat, eligible, factor):
         finest = np.flatnonzero(of_mat & (spacing0 <= s * (1.0 + 1e-9)))
         origin = x0[finest].min(axis=0) - 0.5 * s
         origin[-1] = x0[finest, -1].max() + 0.5 * s  # the top layer sits s/2 below the top
+        if x0.shape[1] == 3:
+            # y = 0 a cell boundary: a half domain mirrored in y = 0 (physics.symmetry) and the whole body then
+            # merge the same groups, none across the mirror plane (3-D lattices sit at y = (k + 1/2) s)
+            origin[1] = cell * math.floor(origin[1] / cell + 1e-9)
         next_label = _label_cells(np.floor((x0[idx] - origin) / cell).astype(np.int64), idx, labels, next_label)
     return labels
 

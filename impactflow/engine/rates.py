@@ -113,7 +113,9 @@ def pair_rates(sw, state, lists, out, stress=None, stress_scale=None, grad_corr=
 
     Particles are visited in the order ``visit`` (the neighbour search's cell
     order): consecutive particles then share most neighbours, whose data stay
-    in cache whatever the particles' index order.
+    in cache whatever the particles' index order.  Only the particles in
+    ``visit`` are written: the mirror images of `engine.axis` are neighbours
+    only, and their visit order leaves them out.
 
     Vectors and tensors are held in scalar locals (three and nine components,
     zeros outside dim): no allocation per particle or per pair.
@@ -155,7 +157,7 @@ def pair_rates(sw, state, lists, out, stress=None, stress_scale=None, grad_corr=
     x, v, m, rho, h, P, cs = state
     box, nbr_start, nbr_idx, visit = lists
     drho, dv, de, mu_max = out
-    n = x.shape[0]
+    n = visit.shape[0]  # the particles visited (a subset: the others' outputs are left as they are)
     b0 = box[0]
     b1 = box[1] if dim > 1 else 0.0
     b2 = box[2] if dim > 2 else 0.0
@@ -382,7 +384,7 @@ def gradient_correction(dim, kernel, x, m, rho, h, box, nbr_start, nbr_idx, out,
     Writes out (N,d,d); falls back to the identity where the moment matrix is
     singular (isolated particles, free surfaces with few neighbours).
     """
-    n = x.shape[0]
+    n = visit.shape[0]  # the particles visited (a subset: the others' outputs are left as they are)
     b0 = box[0]
     b1 = box[1] if dim > 1 else 0.0
     b2 = box[2] if dim > 2 else 0.0
@@ -450,7 +452,7 @@ def summation_density(dim, kernel, x, m, h, box, nbr_start, nbr_idx, out, visit)
     changes, so a sharp initial jump (a shock tube's interface) does not
     leave particles whose density and its rate disagree.
     """
-    n = x.shape[0]
+    n = visit.shape[0]  # the particles visited (a subset: the others' outputs are left as they are)
     for k in prange(n):
         i = visit[k]  # cell order, see pair_rates
         w0, _ = kernel_w_dw(kernel, dim, 0.0, h[i])

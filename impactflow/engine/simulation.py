@@ -22,7 +22,15 @@ from ..physics import eos as eos_mod
 from ..physics.strength import STRENGTH_COLLINS, STRENGTH_VON_MISES
 from ..physics.strength.collins import COLLINS_ROW
 from . import stepping
-from .axis import R_FLOOR_FRACTION, R_FLOOR_FRACTION_CONTINUITY, AxisExtension, ghost_indices, hoop_terms, reflect_at_axis
+from .axis import (
+    R_FLOOR_FRACTION,
+    R_FLOOR_FRACTION_CONTINUITY,
+    MirrorExtension,
+    ghost_indices,
+    hoop_terms,
+    mirror_positions,
+    reflect_at_plane,
+)
 from .body_force import body_force
 from .boundary import damp
 from .courant_defaults import COURANT_VISCOSITY, DEFAULT_COURANT_VISCOSITY
@@ -107,6 +115,9 @@ class Physics:
     gravity: float = 0.0
     # 'cartesian' (dim 1, 2 plane strain, 3) or 'rz' (dim 2: axisymmetric (r, z), engine.axis)
     geometry: str = "cartesian"
+    # 'none' or 'mirror_y' (3-D cartesian: the particles are the half y >= 0, the sums see their mirror
+    # images across y = 0, engine.axis.MirrorExtension)
+    symmetry: str = "none"
     # artificial conductivity alpha_u (Price 2008; engine.rates.pair_rates); 0: off (the default)
     conductivity: float = 0.0
     # grad-h SPH (engine.gradh): h and the summation density solved together, rho h^d = m h_eta^d,
@@ -231,6 +242,23 @@ class Simulation:
         if physics.geometry not in ("cartesian", "rz"):
             raise ValueError(f"physics.geometry must be 'cartesian' or 'rz' (got {physics.geometry!r})")
         self.rz = physics.geometry == "rz"
+        if physics.symmetry not in ("none", "mirror_y"):
+            raise ValueError(f"physics.symmetry must be 'none' or 'mirror_y' (got {physics.symmetry!r})")
+        self.mirror_y = physics.symmetry == "mirror_y"
+        # the image extension (engine.axis.MirrorExtension) and the axis its mirror plane is normal to:
+        # RZ's r = 0 (axis 0, with ring factors), a 3-D half domain's y = 0 (axis 1); None: no images
+        self.axis = None
+        self.mirror_axis = 0 if self.rz else (1 if self.mirror_y else None)
+        if self.mirror_y:
+            if self.rz or self.dim != 3:
+                raise ValueError("physics.symmetry = 'mirror_y' needs 3-D cartesian particles")
+            if particles.n and float(particles.x[:, 1].min()) < 0.0:
+                raise ValueError("physics.symmetry = 'mirror_y': a particle has y < 0 (the half domain is y >= 0)")
+            if physics.box:
+                raise ValueError("physics.symmetry = 'mirror_y' has no periodic box")
+            if physics.grad_h:
+                raise ValueError("physics.symmetry = 'mirror_y' does not support grad_h")
+            self.axis = MirrorExtension(axis=1, dim=3, ring=False)
         if self.rz:
             if self.dim != 2:
                 raise ValueError("physics.geometry = 'rz' needs 2-D (r, z) particles")
@@ -241,8 +269,8 @@ class Simulation:
             if physics.artificial_stress > 0.0:
                 raise ValueError("physics.geometry = 'rz' does not support the artificial stress")
             # the least radius in 2 pi r and 1/r depends on the density's form (engine.axis)
-            self.axis = AxisExtension(R_FLOOR_FRACTION if physics.density == "summation"
-                                      else R_FLOOR_FRACTION_CONTINUITY)
+            self.axis = MirrorExtension(R_FLOOR_FRACTION if physics.density == "summation"
+                                        else R_FLOOR_FRACTION_CONTINUITY)
         self.kernel = KERNEL_NAMES[physics.kernel]
         self._pair_sw = {}  # the pair loop's switch record per dimension (_pair_physics)
         box = tuple(physics.box) if physics.box else (0.0,) * self.dim
@@ -302,8 +330,8 @@ class Simulation:
         # reused lists (a skin > 0), except with grad-h, whose lists follow its h solve
         self.verlet = VerletReference(skin, n, d) if skin > 0.0 and not physics.grad_h else None
         self._nbr = None
-        if self.rz and self.verlet is not None:
-            self._ext_x = np.zeros((0, 2))
+        if self.axis is not None and self.verlet is not None:
+            self._ext_x = np.zeros((0, d))
             self._ext_h = np.zeros(0)
         self.f_porous = None
         self.porous = bool(physics.porosity) and any(getattr(m, "has_porosity", False) for m in self.mt.materials)
@@ -351,7 +379,8 @@ class Simulation:
         self.gradv_hydro = None
         if ph.grad_h:
             why = [w for w, bad in (("density = 'summation'", not self.summation), ("evolve_h", not ph.evolve_h),
-                                    ("no strength", ph.strength), ("cartesian geometry", self.rz)) if bad]
+                                    ("no strength", ph.strength), ("cartesian geometry", self.rz),
+                                    ("no mirror symmetry", self.mirror_y)) if bad]
             if why:
                 raise ValueError("physics.grad_h needs " + ", ".join(why))
             if ph.h_eta > 0.0:
@@ -515,6 +544,9 @@ class Simulation:
         r = self.rates
         if self.rz:
             n_pairs = self._pair_loops_rz(p, t0)
+        elif self.axis is not None:  # a 3-D half domain: the images across y = 0, no ring terms
+            n_pairs, gradv, _ = self._pair_loops_mirrored(p, t0)
+            self._cartesian_tail(p, gradv)
         else:
             if ph.grad_h:
                 nbr_start, nbr_idx = self._gradh_density(p)
@@ -549,15 +581,8 @@ class Simulation:
                            (r["rho"], r["v"], r["e"], self.mu_max), gradv=self.gradv_hydro, energy=p.e, mat=p.mat,
                            omega=self.omega, visc_alpha=p.visc_alpha, balsara=self.balsara, visc_c=self.visc_c)
                 gradv = self.gradv_hydro
-            if self.balsara is not None:  # the next evaluation's shear limiter
-                balsara_factors(self.dim, gradv, self.cs, p.h, self.balsara)
-            if ph.av_switch:
-                self._switch_rates(p)
+            self._cartesian_tail(p, gradv)
             n_pairs = int(nbr_start[-1])
-            if ph.evolve_h:
-                stepping.smoothing_length_rate(self.dim, p.h, p.rho, r["rho"], r["h"])
-            else:
-                r["h"][:] = 0.0
         t2 = time.perf_counter()
         phase["pair_loops"] += (t2 - t0) - (phase["neighbours"] - nbr_s0) - (phase["particle_kernels"] - kern_s0)
         if self.gravity > 0.0 or self.support is not None:
@@ -589,17 +614,30 @@ class Simulation:
         phase["particle_kernels"] += time.perf_counter() - t2
         return n_pairs
 
-    def _pair_loops_rz(self, p, t0):
-        """The pair loops of an RZ evaluation over the particles and their mirror images across
-        the axis (engine.axis), then the hoop terms; returns the pair count."""
+    def _cartesian_tail(self, p, gradv):
+        """After a cartesian evaluation's pair loops: the next shear limiter, the switch's rates, dh/dt."""
+        ph, r = self.ph, self.rates
+        if self.balsara is not None:  # the next evaluation's shear limiter
+            balsara_factors(self.dim, gradv, self.cs, p.h, self.balsara)
+        if ph.av_switch:
+            self._switch_rates(p)
+        if ph.evolve_h:
+            stepping.smoothing_length_rate(self.dim, p.h, p.rho, r["rho"], r["h"])
+        else:
+            r["h"][:] = 0.0
+
+    def _pair_loops_mirrored(self, p, t0):
+        """The pair loops over the particles and their mirror images (engine.axis.MirrorExtension: RZ's
+        axis with its ring factors, or a 3-D half domain's plane y = 0); the real particles' rates into
+        self.rates.  Returns (pair count, the velocity gradient written (None: none), the stress scale)."""
         ph, r, ax = self.ph, self.rates, self.axis
         phase = self.stats.phase_s
-        nbr_start, nbr_idx = self._rz_lists(p)
+        nbr_start, nbr_idx = self._mirror_lists(p)
+        n, d = p.n, self.dim
+        order = self._real_order(n)  # the images are neighbours only: their own sums are not needed
         phase["neighbours"] += time.perf_counter() - t0
-        order = self.neighbours.order
-        n = p.n
         if self.summation:
-            summation_density(2, self.kernel, ax.x, ax.mu, ax.h, self.box, nbr_start, nbr_idx, ax.rho, order)
+            summation_density(d, self.kernel, ax.x, ax.mu, ax.h, self.box, nbr_start, nbr_idx, ax.rho, order)
             p.rho[:] = ax.rho[:n]
         t_k = time.perf_counter()
         self._update_eos(p, self.P, self.cs)
@@ -610,14 +648,18 @@ class Simulation:
             scale = self.stress_scale
         phase["particle_kernels"] += time.perf_counter() - t_k
         ax.fill_state(p, self.P, self.cs, scale, conduction=True, balsara=self.balsara)  # see _pair_physics
+        art = None
+        if ph.strength and self.art is not None:  # of the images' mirrored S (RZ refuses the artificial stress)
+            art = ax.art_buffer()
+            artificial_stress(ax.P, ax.S, ax.scale, ax.rho, ph.artificial_stress, art)
         corr = None
         if ph.strength and self.corr is not None:
-            gradient_correction(2, self.kernel, ax.x, ax.mu, ax.rho, ax.h, self.box, nbr_start, nbr_idx,
+            gradient_correction(d, self.kernel, ax.x, ax.mu, ax.rho, ax.h, self.box, nbr_start, nbr_idx,
                                 ax.corr, order)
             corr = ax.corr
-        pair_rates(self._pair_physics(2), (ax.x, ax.v, ax.m, ax.rho, ax.h, ax.P, ax.cs),
+        pair_rates(self._pair_physics(d), (ax.x, ax.v, ax.m, ax.rho, ax.h, ax.P, ax.cs),
                    (self.box, nbr_start, nbr_idx, order), (ax.drho, ax.dv, ax.de, ax.mu_max),
-                   stress=ax.S, stress_scale=ax.scale, grad_corr=corr,
+                   stress=ax.S, stress_scale=ax.scale, grad_corr=corr, art_stress=art,
                    gradv=ax.gradv if (ph.strength or self.balsara is not None) else None,
                    ring=ax.ring, ring_grad=ax.ring_grad, drho_area=ax.drho_area, energy=ax.e, mat=ax.mat,
                    visc_alpha=ax.visc_alpha, balsara=ax.balsara, visc_c=None if self.visc_c is None else ax.visc_c)
@@ -627,13 +669,28 @@ class Simulation:
         self.mu_max[:] = ax.mu_max[:n]
         if self.visc_c is not None:
             self.visc_c[:] = ax.visc_c[:n]
+        if art is not None:
+            self.art[:] = art[:n]
         gradv = None
         if ph.strength:
-            self.gradv[:, :2, :2] = ax.gradv[:n]
+            self.gradv[:, :d, :d] = ax.gradv[:n]
             gradv = self.gradv
         elif self.balsara is not None:
-            self.gradv_hydro[:, :2, :2] = ax.gradv[:n]
+            self.gradv_hydro[:, :d, :d] = ax.gradv[:n]
             gradv = self.gradv_hydro
+        return int(nbr_start[n]), gradv, scale
+
+    def _real_order(self, n):
+        """The neighbour search's cell order of the extended set restricted to the real particles (< n)."""
+        order = self.neighbours.order
+        return order[order < n]
+
+    def _pair_loops_rz(self, p, t0):
+        """The pair loops of an RZ evaluation over the particles and their mirror images across
+        the axis (`_pair_loops_mirrored`), then the hoop terms; returns the pair count."""
+        ph, r, ax = self.ph, self.rates, self.axis
+        n = p.n
+        n_pairs, gradv, scale = self._pair_loops_mirrored(p, t0)
         hoop_terms(p.x, p.v, p.rho, p.h, self.P, p.S, scale, ax.drho_area[:n], ax.ring_grad[:n], r["rho"],
                    r["v"], r["e"], gradv, r["h"] if ph.evolve_h else None, ax.floor_fraction)
         if not ph.evolve_h:
@@ -642,7 +699,7 @@ class Simulation:
             balsara_factors(3, gradv, self.cs, p.h, self.balsara)
         if ph.av_switch:  # with the hoop terms' v_r/r in the compression rate
             self._switch_rates(p)
-        return int(nbr_start[-1])
+        return n_pairs
 
     def _switch_rates(self, p):
         """The viscosity switch's d alpha/dt (engine.viscosity), its floor per particle first."""
@@ -666,9 +723,9 @@ class Simulation:
             self.stats.neighbour_builds += not vl.restored
         return self._nbr
 
-    def _rz_lists(self, p):
-        """The axis extension of p (engine.axis) and its neighbour lists: with a skin, the mirrored
-        particles and the lists are those of the reference state until its skin is used up."""
+    def _mirror_lists(self, p):
+        """The image extension of p (engine.axis.MirrorExtension) and its neighbour lists: with a skin, the
+        mirrored particles and the lists are those of the reference state until its skin is used up."""
         ax, vl = self.axis, self.verlet
         if vl is None:
             ax.build(p)
@@ -676,16 +733,13 @@ class Simulation:
             return self._neighbour_lists(p, ax.x, ax.h)
         if vl.update(p.x, p.h, self.box):
             hb = vl.build_h()
-            g = ghost_indices(vl.x, hb)
+            g = ghost_indices(vl.x, hb, ax.axis)
             ne = p.n + g.size
             if self._ext_h.size < ne:
                 cap = int(1.1 * ne) + 16
-                self._ext_x = np.empty((cap, 2))
+                self._ext_x = np.empty((cap, self.dim))
                 self._ext_h = np.empty(cap)
-            xe, he = self._ext_x[:ne], self._ext_h[:ne]
-            xe[:p.n] = vl.x
-            xe[p.n:, 0] = -vl.x[g, 0]
-            xe[p.n:, 1] = vl.x[g, 1]
+            xe, he = mirror_positions(vl.x, g, ax.axis, self._ext_x[:ne]), self._ext_h[:ne]
             he[:p.n] = hb
             he[p.n:] = hb[g]
             self._nbr = self._neighbour_lists(p, xe, he)
@@ -817,7 +871,9 @@ class Simulation:
         if self.box.any():
             stepping.wrap_periodic(p.x, self.box)
         if self.rz:
-            reflect_at_axis(p.x, p.v)
+            reflect_at_plane(p.x, p.v, 0)
+        elif self.mirror_y:  # the image's state: y, v_y, S_xy and S_yz flipped
+            reflect_at_plane(p.x, p.v, 1, p.S)
         if p.driven is not None:
             stepping.hold_driven(p.driven, self.v_drive, p.v, self.rates["v"])
         t_k = time.perf_counter()
@@ -886,13 +942,13 @@ class Simulation:
         self._have_rates = False
 
     def _summation_density(self, p):
-        """p.rho = the SPH summation density of the current positions (RZ: of the area masses, with
-        the axis's mirror images)."""
-        if self.rz:
-            nbr_start, nbr_idx = self._rz_lists(p)
+        """p.rho = the SPH summation density of the current positions (RZ: of the area masses; RZ and a
+        half domain: with the mirror images)."""
+        if self.axis is not None:
+            nbr_start, nbr_idx = self._mirror_lists(p)
             ax = self.axis
-            summation_density(2, self.kernel, ax.x, ax.mu, ax.h, self.box, nbr_start, nbr_idx, ax.rho,
-                              self.neighbours.order)
+            summation_density(self.dim, self.kernel, ax.x, ax.mu, ax.h, self.box, nbr_start, nbr_idx, ax.rho,
+                              self._real_order(p.n))
             p.rho[:] = ax.rho[:p.n]
             return
         nbr_start, nbr_idx = self._lists(p)
@@ -973,8 +1029,8 @@ class Simulation:
             return keep
         m, v, e = p.m[gone], p.v[gone], p.e[gone]
         mom = np.sum(m[:, None] * v, axis=0)
-        if self.rz:
-            mom[0] = 0.0  # a ring's net radial momentum is zero
+        if self.mirror_axis is not None:
+            mom[self.mirror_axis] = 0.0  # a ring's net radial momentum is zero; a pair's p_y too
         self.removed_mass += float(np.sum(m))
         self.removed_momentum += mom
         self.removed_energy += float(np.sum(m * (0.5 * np.sum(v * v, axis=1) + e)))
@@ -1057,11 +1113,12 @@ class Simulation:
         return keep, float(np.sum(new["heat"]))
 
     def totals(self):
-        """(mass kg, momentum kg m/s, energy J) of the particles."""
+        """(mass kg, momentum kg m/s, energy J) of the particles (a half domain: of the half, whose p_y
+        with its images' is zero: reported as 0)."""
         mass, mom, energy = stepping.conserved_totals(self.p.m, self.p.v, self.p.e)
-        if self.rz:  # a ring's net radial momentum is zero: only p_z is a momentum in RZ
+        if self.mirror_axis is not None:  # a ring's net radial momentum is zero: only p_z is a momentum in RZ
             mom = np.array(mom, dtype=float)
-            mom[0] = 0.0
+            mom[self.mirror_axis] = 0.0
         return mass, mom, energy
 
     def totals_with_absorbed(self):
@@ -1069,8 +1126,8 @@ class Simulation:
         and the boundary support put in: conserved to the scheme's accuracy."""
         mass, mom, energy = self.totals()
         extra = self.absorbed_momentum - self.external_momentum + self.removed_momentum
-        if self.rz:
-            extra = extra * np.array([0.0, 1.0])
+        if self.mirror_axis is not None:
+            extra[self.mirror_axis] = 0.0
         return (mass + self.removed_mass, np.asarray(mom) + extra,
                 energy + self.absorbed_energy - self.external_work + self.removed_energy)
 

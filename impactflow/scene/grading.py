@@ -100,7 +100,7 @@ def _core(dim, s, r_core, lattice_fn, axisymmetric=False):
 
 
 def graded_half_ball(dim, R, s_fine, r_core, ratio, s_max=math.inf, lattice_fn=None, seed=1, axisymmetric=False,
-                     zone=None):
+                     zone=None, symmetric_y=False):
     """(x (N,dim) m, volume (N,) m^dim, spacing (N,) m) of a graded half-ball z <= 0 of radius R.
 
     zone = (s_zone, r_zone): the shells' spacing stops growing at s_zone until r_zone (`shell_spacings`).
@@ -108,6 +108,9 @@ def graded_half_ball(dim, R, s_fine, r_core, ratio, s_max=math.inf, lattice_fn=N
     lattice_fn(dim, dx, lo, hi) gives the core's lattice points (cubic by default).
     axisymmetric (dim 2): the meridian quarter-disc r >= 0 of an RZ run; "volume" is then each
     particle's area in the (r, z) plane (m^2), which the caller turns into its ring's volume.
+    symmetric_y (3-D): every ring has an even number of cells, centred at azimuths (k + 1/2) 2 pi / n (no
+    random phase), so the shells are mirror symmetric about y = 0 with no particle on it (with a core
+    lattice symmetric in y, run.symmetry = 'mirror_y' simulates exactly the half y > 0).
     """
     if lattice_fn is None:
         from .lattice import lattice
@@ -140,10 +143,17 @@ def graded_half_ball(dim, R, s_fine, r_core, ratio, s_max=math.inf, lattice_fn=N
                     ta, tb = j * dth, (j + 1) * dth
                     th = 0.5 * (ta + tb)
                     n_ph = max(1, int(round(2.0 * math.pi * rc * math.sin(th) / s)))
-                    ph = (np.arange(n_ph) + rng.random()) * 2.0 * math.pi / n_ph
                     rho = rc * math.sin(th)
-                    pts.append(np.stack([rho * np.cos(ph), rho * np.sin(ph), np.full(n_ph, -rc * math.cos(th))],
-                                        axis=1))
+                    if symmetric_y:  # the cells of y > 0 and their exact mirror images
+                        n_ph = max(2, 2 * int(round(0.5 * n_ph)))
+                        ph = (np.arange(n_ph // 2) + 0.5) * 2.0 * math.pi / n_ph
+                        yy = rho * np.sin(ph)
+                        ring = np.stack([np.tile(rho * np.cos(ph), 2), np.concatenate([yy, -yy]),
+                                         np.full(n_ph, -rc * math.cos(th))], axis=1)
+                    else:
+                        ph = (np.arange(n_ph) + rng.random()) * 2.0 * math.pi / n_ph
+                        ring = np.stack([rho * np.cos(ph), rho * np.sin(ph), np.full(n_ph, -rc * math.cos(th))], axis=1)
+                    pts.append(ring)
                     vol.append(np.full(n_ph, (2.0 * math.pi / 3.0) * (r_out ** 3 - r_in ** 3)
                                        * (math.cos(ta) - math.cos(tb)) / n_ph))
                 pts, vol = np.concatenate(pts), np.concatenate(vol)

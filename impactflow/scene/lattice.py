@@ -4,17 +4,22 @@ import math
 import numpy as np
 
 
-def lattice(kind, dim, dx, lo, hi):
+def lattice(kind, dim, dx, lo, hi, symmetric_y=False):
     """Points of a cubic or hexagonal lattice (volume dx^dim per point) inside [lo, hi] per axis;
-    the last axis starts dx/2 below hi[-1] (the top layer)."""
+    the last axis starts dx/2 below hi[-1] (the top layer).  symmetric_y (cubic, 3-D): the y layers
+    sit at y = (k + 1/2) dx, mirror symmetric about y = 0 with none on it (a half domain mirrored in
+    y = 0 is then exactly the half y > 0 of the whole body's lattice)."""
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
-    pts = _lattice(kind, dim, dx, lo, hi)
+    pts = _lattice(kind, dim, dx, lo, hi, symmetric_y)
     return pts[np.all((pts >= lo) & (pts <= hi), axis=1)]
 
 
-def _lattice(kind, dim, dx, lo, hi):
+def _lattice(kind, dim, dx, lo, hi, symmetric_y=False):
     if kind == "cubic":
         axes = [np.arange(lo[k] + 0.5 * dx, hi[k], dx) for k in range(dim - 1)]
+        if symmetric_y and dim == 3:
+            j = np.arange(math.ceil(lo[1] / dx - 0.5), math.floor(hi[1] / dx - 0.5) + 1)
+            axes[1] = (j + 0.5) * dx
         axes.append(hi[-1] - 0.5 * dx - dx * np.arange(int((hi[-1] - lo[-1]) / dx) + 1))
         g = np.meshgrid(*axes, indexing="ij")
         return np.stack([a.ravel() for a in g], axis=1)

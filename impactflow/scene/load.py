@@ -60,7 +60,7 @@ def load_scene(source, overrides=(), where=None, base_dir=None):
 OMITTED_WHEN_UNSET = (("resolution", "max_memory_gb"), ("physics", "neighbour_skin"),
                       ("run", "remove_crossed_ejecta"), ("resolution", "coarsen_at"),
                       ("resolution", "coarsen_to_cppr"), ("resolution", "crater_zone_cppr"),
-                      ("resolution", "crater_zone_radius")) + tuple(
+                      ("resolution", "crater_zone_radius"), ("run", "symmetry")) + tuple(
     (table, key) for table in ("target", "projectile") for key in STRAIN_KEYS)
 
 
@@ -126,6 +126,49 @@ def _check_rz(where, s):
     # run.allow_unvalidated_rz (sessions 6-8: RZ impacts were refused without it) is still accepted and no
     # longer needed: docs/rz.md, "Validation", gives what RZ impacts were checked against
 
+
+
+#: target shapes symmetric about the plane y = 0: every shape of the schema is centred on x = y = 0
+#: (scene.setup.target_positions, scene.grading), so only the lattice can break the symmetry
+MIRROR_Y_SHAPES = ("half-sphere", "sphere", "box")
+
+
+def mirror_y_obstacles(s):
+    """Why a scene is not symmetric about y = 0: a list of (dotted key, value, reason), empty where run.symmetry =
+    'mirror_y' applies (dimension 3, the impact point at y = 0, a target symmetric about y = 0 on a cubic lattice;
+    the impact direction (cos theta, 0, -sin theta) lies in the x-z plane by construction)."""
+    run, pr, t, res = s["run"], s["projectile"], s["target"], s["resolution"]
+    out = []
+    if run["dimension"] != 3:
+        out.append(("run.dimension", run["dimension"], "dimension 3 (rz is axisymmetric already, 2 is the x-z "
+                                                       "plane-strain section: neither has a y axis to mirror)"))
+        return out
+    if len(pr["impact_point"]) > 1 and pr["impact_point"][1] != 0.0:
+        out.append(("projectile.impact_point", pr["impact_point"], "the impact point on the mirror plane, y = 0"))
+    if t["shape"] not in MIRROR_Y_SHAPES:
+        out.append(("target.shape", t["shape"], "a target symmetric about y = 0 (" + ", ".join(MIRROR_Y_SHAPES) + ")"))
+    if res["single_particle_projectile"]:
+        out.append(("resolution.single_particle_projectile", True, "a resolved projectile (a one-particle "
+                                                                  "projectile sits on y = 0)"))
+    if res["lattice"] != "cubic":
+        out.append(("resolution.lattice", res["lattice"], "a target symmetric about y = 0: the hcp lattice's "
+                                                          "stacking is not mirror symmetric in y; use 'cubic'"))
+    return out
+
+
+def _resolve_symmetry(where, s):
+    """run.symmetry: unset becomes 'mirror_y' where it applies (`mirror_y_obstacles`), else stays unset (the
+    whole body, 'none'); 'mirror_y' asked for where it does not apply is a SceneError naming the key."""
+    run = s["run"]
+    why = mirror_y_obstacles(s)
+    if run["symmetry"] is None:
+        if not why:
+            run["symmetry"] = "mirror_y"
+        return
+    if run["symmetry"] == "mirror_y" and why:
+        key, value, reason = why[0]
+        raise SceneError(f"{where}: run.symmetry = 'mirror_y' (allowed: none, mirror_y) needs {reason}; got "
+                         f"{key} = {value!r}. Set run.symmetry = 'none' to simulate the whole body")
 
 
 #: the P-alpha keys of the target (their defaults: what "not given" reads as)
@@ -302,6 +345,7 @@ def _validate_semantics(where, s, base_dir):
         raise SceneError(f"{where}: target: {exc}") from None
     _check_soft_eos(where, s, target, projectile)
     _check_coarsening(where, s)
+    _resolve_symmetry(where, s)
 
 
 def _check_crater_zone(where, res, r_p, R):
@@ -486,6 +530,8 @@ def particle_estimate(s):
         dxp = res["projectile_spacing"] if res["projectile_spacing"] > 0 else dx
         n_t = _in_volume(target_volume(t, dim), dx, dim)
         n_p = max(1.0, ball * _count(r_p, dxp, dim))
+    if s["run"].get("symmetry") == "mirror_y":  # the half y >= 0 (its mirror images are not stored)
+        n_t, n_p = 0.5 * n_t, max(1.0, 0.5 * n_p)
     return float(n_t), float(n_p)
 
 

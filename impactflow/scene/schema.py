@@ -169,6 +169,13 @@ SCHEMA = {
     "run": {
         "dimension": Key(int, 3, "-", "3 (the reference), 2 (plane-strain cross-section) or \"rz\" "
                          "(axisymmetric (r, z): normal incidence on the axis, particles are rings)", (2, 3, "rz")),
+        "symmetry": Key(str, None, "-", "\"mirror_y\": simulate the half y >= 0 of a 3-D scene and let the SPH sums see "
+                        "its mirror image across the impact plane y = 0 (about half the particles and the cost; "
+                        "beta, the ejecta, the crater and the conservation totals are reported for the whole body; "
+                        "snapshots hold the half, docs/physics.md section 6f); \"none\": the whole body. Default: "
+                        "\"mirror_y\" where the scene is symmetric about y = 0 (dimension 3, a cubic lattice, "
+                        "the impact point at y = 0; every target shape is centred on x = y = 0 and the projectile "
+                        "moves in the x-z plane), else \"none\"", ("none", "mirror_y")),
         "end_time": Key(float, 0.01, "s", "simulated time", check="positive"),
         "gravity": Key(float, None, "m/s^2", "uniform gravity along -z (default: none); the target starts "
                        "lithostatic (P = rho g depth) and its absorbing layer supports its weight",

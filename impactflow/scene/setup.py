@@ -15,6 +15,10 @@ cross-section, with masses and momenta per metre of depth.
   smaller than its spacing is one particle), masses scaled to the exact
   projectile mass, placed just above the surface on its incoming path,
   velocity v (cos theta, 0, -sin theta).
+- 3-D cubic lattices (target, graded core and shells, projectile) are mirror symmetric about y = 0
+  with no particle on it (y layers at (k + 1/2) dx); with run.symmetry = 'mirror_y' only the
+  particles with y > 0 are built (the engine's sums see their mirror images, engine.axis), each with
+  the mass it has in the whole body (the projectile's: M / its whole particle count).
 
 `select_physics` decides what runs (docs/physics.md section 9) and says why.
 """
@@ -179,16 +183,23 @@ def select_physics(s, target, proj):
     return dict(strength=any_strength, fracture=fracture, porosity=bool(porous)), reasons
 
 
+def symmetric_y_lattice(dim, kind):
+    """True where the scene's lattices are built mirror symmetric about y = 0 (3-D cubic, `lattice.lattice`)."""
+    return dim == 3 and kind == "cubic"
+
+
 def target_positions(t, dim, dx, kind, axisymmetric=False):
     """Lattice points (m) of the target; axisymmetric: the meridian half-plane r >= 0 only."""
     R = t["radius"]
+    sym = symmetric_y_lattice(dim, kind)
     if t["shape"] == "box":
         size = np.asarray(t["size"], float)
         lo = np.concatenate([-0.5 * size[:-1], [-size[-1]]])
         hi = np.concatenate([0.5 * size[:-1], [0.0]])
-        return lattice(kind, dim, dx, lo, hi)
+        return lattice(kind, dim, dx, lo, hi, symmetric_y=sym)
     depth = R if t["shape"] == "half-sphere" else 2.0 * R
-    x = lattice(kind, dim, dx, [0.0 if axisymmetric else -R] * (dim - 1) + [-depth], [R] * (dim - 1) + [0.0])
+    x = lattice(kind, dim, dx, [0.0 if axisymmetric else -R] * (dim - 1) + [-depth], [R] * (dim - 1) + [0.0],
+                symmetric_y=sym)
     centre = np.zeros(dim)
     if t["shape"] == "sphere":
         centre[-1] = -R
@@ -223,6 +234,7 @@ class SceneSetup:
     warnings: list = dataclasses.field(default_factory=list)
     h_cap: np.ndarray = None        # per-particle upper bound of h (m): H_CAP_FACTOR x its initial h
     support_mask: np.ndarray = None  # under gravity: the particles whose weight the boundary supports
+    symmetry: str = "none"          # 'mirror_y': the particles are the half y > 0 of the body (run.symmetry)
 
 
 #: a particle's smoothing length may grow to this many times its initial value (expanding ejecta)
@@ -245,7 +257,8 @@ def longitudinal_speed(material):
 def projectile_positions(kind, dim, dxp, r_p, axisymmetric=False):
     """Lattice points of spacing dxp inside the projectile sphere (disk) of radius r_p, centred on 0;
     axisymmetric: the meridian half-disc r >= 0 (centred in z only)."""
-    g = lattice(kind, dim, dxp, [0.0 if axisymmetric else -r_p] + [-r_p] * (dim - 1), [r_p] * dim)
+    sym = symmetric_y_lattice(dim, kind)
+    g = lattice(kind, dim, dxp, [0.0 if axisymmetric else -r_p] + [-r_p] * (dim - 1), [r_p] * dim, symmetric_y=sym)
     if g.shape[0]:
         g[:, -1] -= np.mean(g[:, -1])  # centre the lattice vertically
     xp = g[np.sum(g ** 2, axis=1) <= r_p * r_p]
@@ -253,7 +266,10 @@ def projectile_positions(kind, dim, dxp, r_p, axisymmetric=False):
         xp = np.zeros((1, dim))
     if axisymmetric:
         return xp
-    return xp - xp.mean(axis=0)
+    centre = xp.mean(axis=0)
+    if sym:
+        centre[1] = 0.0  # symmetric about y = 0 already: keep the mirror images exact
+    return xp - centre
 
 
 def boundary_distance(t, dim, x):
@@ -289,6 +305,9 @@ def build(s):
     t, pr, res, run, ph = s["target"], s["projectile"], s["resolution"], s["run"], s["physics"]
     rz = run["dimension"] == "rz"  # axisymmetric: (r, z) particles standing for rings (engine.axis)
     dim = 2 if rz else run["dimension"]
+    mirror = run.get("symmetry") == "mirror_y"  # the half y > 0, mirrored in y = 0 (engine.axis)
+    if mirror and not symmetric_y_lattice(dim, res["lattice"]):
+        raise ValueError("run.symmetry = 'mirror_y' needs a 3-D cubic lattice (scene.load refuses the rest)")
     target, proj = scene_materials(s)
     flags, reasons = select_physics(s, target, proj)
     warnings = []
@@ -314,8 +333,10 @@ def build(s):
         r_core = res["fine_radius"] * r_p
         coarse = res["coarse_spacing"] if res["coarse_spacing"] > 0 else math.inf
         xt, vol_t, sp_t = graded_half_ball(dim, t["radius"], dx, r_core, res["grading_ratio"], coarse,
-                                           lambda d, step, lo, hi: lattice(res["lattice"], d, step, lo, hi),
-                                           seed=run["seed"], axisymmetric=rz, zone=crater_zone(res, r_p))
+                                           lambda d, step, lo, hi: lattice(res["lattice"], d, step, lo, hi,
+                                                                           symmetric_y=symmetric_y_lattice(d, res["lattice"])),
+                                           seed=run["seed"], axisymmetric=rz, zone=crater_zone(res, r_p),
+                                           symmetric_y=symmetric_y_lattice(dim, res["lattice"]))
         reasons.append(f"graded resolution: spacing {dx:.4g} m within {r_core:.4g} m of the impact point "
                        f"({res['fine_radius']:g} projectile radii), growing by {res['grading_ratio']:g} per shell "
                        f"to {float(sp_t.max()):.4g} m at the boundary"
@@ -372,10 +393,24 @@ def build(s):
                 and P_bottom > target.porosity.crush.P_e):
             warnings.append(f"the overburden ({P_bottom:.4g} Pa at depth) exceeds the crush curve's P_e = "
                             f"{target.porosity.crush.P_e:.4g} Pa: the deep target starts at alpha_0, not crushed")
+    spacing0 = np.concatenate([np.asarray(sp_t, float), np.full(n_p, float(dxp))])
+    if mirror:
+        # the half y > 0 of the whole body's particles (none lie on y = 0), masses unchanged
+        n_full = x.shape[0]
+        keep = x[:, 1] > 0.0
+        x, v, m, rho, h, mat, spacing0 = (a[keep] for a in (x, v, m, rho, h, mat, spacing0))
+        n_t, n_p = int(np.sum(mat == TARGET)), int(np.sum(mat == PROJECTILE))
+        xt, sp_t = x[:n_t], spacing0[:n_t]
+        reasons.append(f"symmetry: mirror_y (half domain y >= 0, {x.shape[0]} particles instead of about {n_full}): "
+                       f"the sums see their mirror images across y = 0; beta, the ejecta, the crater and the "
+                       f"conservation totals are reported for the whole body")
+    elif dim == 3:
+        reasons.append("symmetry: none (the whole body; run.symmetry = 'mirror_y' halves it where the scene is "
+                       "symmetric about y = 0)")
     p = Particles.create(x, v, m, rho, 0.0, h, mat=mat)
     p.extra["x0"] = p.x.copy()
     # each particle's initial lattice spacing (m): what the coarsening lever (engine.coarsen) bins by
-    p.extra["spacing0"] = np.concatenate([np.asarray(sp_t, float), np.full(n_p, float(dxp))])
+    p.extra["spacing0"] = spacing0
     # outer boundary
     boundary = t["boundary"] or ("free" if t["shape"] == "sphere" else "absorbing")
     c_l = longitudinal_speed(target)
@@ -425,7 +460,7 @@ def build(s):
                       max_steps=run["max_steps"] or Physics.max_steps,
                       dt_min=1e-12 * run["end_time"], h_max=4.0 * max(float(h.max()), h_p),
                       rho_floor=RHO_FLOOR_FRACTION * float(rho.min()), gravity=g,
-                      geometry="rz" if rz else "cartesian",
+                      geometry="rz" if rz else "cartesian", symmetry="mirror_y" if mirror else "none",
                       neighbour_skin=DEFAULT_NEIGHBOUR_SKIN if ph.get("neighbour_skin") is None else ph["neighbour_skin"],
                       **flags)
     if physics.av_switch or physics.balsara:
@@ -437,4 +472,5 @@ def build(s):
                       boundary=boundary, damping=damping, ejecta_height=H, ejecta_shape=shape_e,
                       ejecta_centre=c_e, ejecta_radius=R_e, coarse_spacing=float(sp_t.max()) if n_t else dx,
                       projectile_cppr=r_p / dxp, graded=graded, warnings=warnings, h_cap=H_CAP_FACTOR * h,
-                      support_mask=(damping > 0.0) if (g > 0.0 and damping is not None) else None)
+                      support_mask=(damping > 0.0) if (g > 0.0 and damping is not None) else None,
+                      symmetry="mirror_y" if mirror else "none")
