@@ -102,6 +102,18 @@ def test_resolved_projectile_and_graded_target():
     assert st.ejecta_height == pytest.approx(0.2)
 
 
+def test_projectile_spacing_with_projectile_cppr_resolves_the_projectile_alone():
+    """projectile_cppr sets the target's fine spacing; projectile_spacing, given too, the projectile's own
+    (until 2026-12-25 it was silently ignored beside projectile_cppr)."""
+    s = load_scene(tiny(resolution__projectile_cppr=4.0, resolution__fine_radius=3.0,
+                        resolution__grading_ratio=1.1, resolution__projectile_spacing=0.05, projectile__angle=90.0))
+    st = build(s)
+    proj = st.particles.mat == PROJECTILE
+    assert st.spacing == pytest.approx(0.1 / 4.0)  # the target's fine zone: r_p / cppr
+    assert st.projectile_cppr == pytest.approx(2.0)  # the projectile: r_p / projectile_spacing
+    assert 8 <= int(proj.sum()) <= 16  # pi 2^2 ~ 13 in 2-D
+
+
 def test_free_boundary_warns_when_the_reflection_returns_before_the_end():
     st = build(load_scene(tiny(target__boundary="free", run__end_time=2e-3, run__output_every=1e-3)))
     assert st.damping is None and any("first reflection" in w for w in st.warnings)

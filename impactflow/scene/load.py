@@ -524,7 +524,8 @@ def particle_estimate(s):
                                 res["coarse_spacing"], math.inf, crater_zone(res, r_p))
         else:
             n_t = _in_volume(target_volume(t, dim), dxf, dim)
-        n_p = ball * _count(res["projectile_cppr"], 1.0, dim)
+        n_p = ball * _count(res["projectile_cppr"] if res["projectile_spacing"] <= 0 else r_p / res["projectile_spacing"],
+                            1.0, dim)
     else:
         dx = res["spacing"] if res["spacing"] > 0 else (target_volume(t, dim) / res["target_particles"]) ** (1 / dim)
         dxp = res["projectile_spacing"] if res["projectile_spacing"] > 0 else dx

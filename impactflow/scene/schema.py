@@ -129,7 +129,8 @@ SCHEMA = {
         "target_particles": Key(int, 20000, "-", "approximate target particle count (ignored if spacing > 0)",
                                 check="positive"),
         "spacing": Key(float, 0.0, "m", "target particle spacing (0: from target_particles)", check="nonnegative"),
-        "projectile_spacing": Key(float, 0.0, "m", "projectile spacing (0: the target's)", check="nonnegative"),
+        "projectile_spacing": Key(float, 0.0, "m", "projectile spacing (0: the target's, with projectile_cppr its fine spacing r_p / projectile_cppr; given "
+                                   "with projectile_cppr, the projectile alone is resolved at this spacing)", check="nonnegative"),
         "lattice": Key(str, "cubic", "-", "particle lattice", ("cubic", "hcp")),
         "hdx": Key(float, 1.3, "-", "smoothing length / spacing", check="positive"),
         "projectile_cppr": Key(float, 0.0, "-", "particles per projectile radius; the target's spacing near the "

@@ -323,7 +323,10 @@ def build(s):
     cppr = res["projectile_cppr"]
     graded = cppr > 0 and t["shape"] == "half-sphere"
     if cppr > 0:
-        dx = dxp = r_p / cppr   # the target's fine spacing follows the projectile's
+        # the target's fine spacing follows the projectile's; resolution.projectile_spacing, when given, sets the
+        # projectile's own (a projectile resolved differently from the target's fine zone)
+        dx = r_p / cppr
+        dxp = res["projectile_spacing"] if res["projectile_spacing"] > 0 else dx
     else:
         area = 0.5 * target_volume(t, dim) if rz else target_volume(t, dim)  # rz: the meridian half
         dx = res["spacing"] if res["spacing"] > 0 else (area / res["target_particles"]) ** (1.0 / dim)
