@@ -36,7 +36,7 @@ def _check(e):
     assert e["P_plateau_error"] < 0.03, e
 
 
-@pytest.mark.parametrize("alpha0, u, resolution", [(2.2, 300.0, RES), (3.0, 800.0, 800)])
+@pytest.mark.parametrize("alpha0, u, resolution", [(2.2, 300.0, RES), pytest.param(3.0, 800.0, 800, marks=pytest.mark.slow)])
 def test_compaction_plateau_on_the_hot_hugoniot(alpha0, u, resolution):
     # 3.0 / 800 m/s at 800 particles: P 1.92 % (1.95 % at 1600), a quarter of the cost
     _check(_plateau(alpha0, u, resolution).errors)

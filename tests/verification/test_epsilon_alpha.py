@@ -60,7 +60,7 @@ def test_piston_plateau_on_the_published_hugoniot(alpha0, u):
     assert e["shock_position_error"] < 0.05, e
 
 
-@pytest.mark.parametrize("alpha0", [1.5, 2.0])
+@pytest.mark.parametrize("alpha0", [pytest.param(1.5, marks=pytest.mark.slow), 2.0])  # 25 s each
 def test_p_alpha_matched_by_construction_gives_the_same_hugoniot(alpha0):
     ea = _run(alpha0=alpha0, matrix="murnaghan", model="epsilon_alpha").dataset.attrs
     pa = _run(alpha0=alpha0, matrix="murnaghan", model="p_alpha_matched").dataset.attrs

@@ -36,6 +36,7 @@ def test_inviscid_jet_matches_birkhoff():
     assert r.errors["energy_error"] < 5e-3
 
 
+@pytest.mark.slow  # 30 s; the inviscid and the switch + Balsara jets stay in the default suite
 def test_viscosity_slows_and_heats_the_jet_less_at_finer_resolution():
     """alpha = 1 (the impact scenes' default) turns part of the jet's kinetic energy into heat in a flow
     with no shock: the jet is slow and hot, and the error falls only slowly with resolution."""

@@ -40,6 +40,7 @@ def _check(resolution):
     assert a0["v_left_final"] > -0.25 * a0["speed"]  # no real bounce
 
 
+@pytest.mark.slow  # 40 s; the artificial stress is off in every shipped scene (tests/unit/test_artificial_stress.py covers it)
 def test_rings_bounce_intact_with_artificial_stress_and_tear_without():
     _check(5)
 
