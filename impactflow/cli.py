@@ -381,7 +381,8 @@ def sweep_cmd(campaign_file, output, dry_run, rerun_failed, continue_capped, max
         from .campaign.refine import refine_axis as refine_axis_of
         if not tolerance > 0:
             raise UsageFailure(f"--tolerance {tolerance!r}: expected a relative tolerance > 0 (e.g. 0.05)")
-        allowed = [k for k in FINAL_VARIABLES if k not in ("end_time", "impact_spacing")] + ["beta_scaling"]
+        allowed = [k for k in FINAL_VARIABLES if k not in ("end_time", "impact_spacing", "beta_ejecta_direction_flag")] + [
+            "beta_scaling"]
         if refine_var not in allowed:
             raise UsageFailure(f"--refine {refine_var!r}: not a campaign.nc variable on the grid; allowed: "
                                + ", ".join(allowed))

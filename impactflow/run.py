@@ -67,6 +67,15 @@ SUMMARY_VARIABLES = {
     "beta_along_impact": ("1", "momentum transfer efficiency along the incoming direction (crossed ejecta)"),
     "beta_ejecta_direction": ("1", "DART definition (Cheng et al. 2023): M dv = m U + m (beta - 1)(E.U) E, "
                                    "E the net crossed-ejecta momentum direction"),
+    "beta_ejecta_direction_flag": ("1", "why beta_ejecta_direction has a value or not (flag_meanings): defined; "
+                                        "no_crossed_ejecta (it is 1 by convention); "
+                                        "ejecta_momentum_not_against_impact (E.U >= 0: the net crossed-ejecta "
+                                        "momentum leans downrange, the DART formula has no value, NaN)"),
+    "ejecta_momentum_elevation": ("degree", "angle of the net crossed-ejecta momentum above the target surface "
+                                            "(90: straight up)"),
+    "ejecta_momentum_azimuth": ("degree", "direction of the net crossed-ejecta momentum's horizontal part from the "
+                                          "downrange direction +x (0 downrange, 180 uprange; NaN where it has none, "
+                                          "as in RZ and at normal incidence)"),
     "beta_instantaneous": ("1", "NOT a momentum transfer: 1 + sum m v_z / p_proj,n over every particle with "
                                 "v_z >= escape velocity now (counts rebound below the surface)"),
     "ejecta_mass": ("kg", "mass that crossed the ejecta detection surface with speed >= escape velocity "
@@ -410,6 +419,7 @@ class Recorder:
         # the crossings book whole-body masses; a ring's net radial momentum, a mirrored pair's p_y, is zero
         p_ej = whole.cancel(det.momentum(self.v_esc))
         beta, beta_u, beta_e = dg.crossing_momentum_transfer(p_ej, st.projectile_mass, st.impact_velocity)
+        elevation, azimuth, e_flag = dg.ejecta_momentum_direction(p_ej, st.impact_velocity)
         # every particle with v_z >= v_esc now: those taken out of the computation with their velocity then
         m_all, v_all = whole.mass(np.concatenate([p.m, self.removed_m])), np.concatenate([p.v, self.removed_v])
         beta_i, _ = dg.momentum_transfer(m_all, v_all, self.v_esc, st.projectile_mass * np.linalg.norm(st.impact_velocity),
@@ -435,6 +445,8 @@ class Recorder:
                                   lining=~target_c)
         mass_e, mom_e, en_e = dg.conservation_errors(whole.totals(self.totals0), whole.totals(sim.totals_with_absorbed()))
         vals = dict(beta=beta, beta_change_last_fifth=change, beta_along_impact=beta_u, beta_ejecta_direction=beta_e, beta_instantaneous=beta_i,
+                    beta_ejecta_direction_flag=e_flag, ejecta_momentum_elevation=elevation,
+                    ejecta_momentum_azimuth=azimuth,
                     ejecta_mass=float(np.sum(det.mass[ej])), ejecta_mass_instantaneous=mass_i, crater_depth=depth, crater_radius=radius,
                     absorbed_momentum_z=float(whole.factor * sim.absorbed_momentum[-1]),
                     absorbed_energy=float(whole.mass(sim.absorbed_energy)),
@@ -475,6 +487,12 @@ class Recorder:
             if k == "ejecta_mass_cumulative":
                 dv[k] = (("time", "ejecta_velocity"), np.array(self.cumulative).reshape(len(self.time), grid.size),
                          {"units": units, "long_name": long_name})
+            elif k == "beta_ejecta_direction_flag":  # -1: an output written before the flag existed (a restart)
+                a = np.array(self.rows[k], dtype=float)
+                dv[k] = ("time", np.where(np.isfinite(a), a, -1).astype(np.int8),
+                         {"units": units, "long_name": long_name,
+                          "flag_values": np.arange(-1, len(dg.EJECTA_DIRECTION_FLAGS), dtype=np.int8),
+                          "flag_meanings": cf.flag_meanings(("unknown",) + dg.EJECTA_DIRECTION_FLAGS)})
             else:
                 dv[k] = ("time", np.array(self.rows[k]), {"units": units, "long_name": long_name})
         for k, (units, long_name) in COST_VARIABLES.items():

@@ -241,3 +241,13 @@ def test_oblique_impact_half_domain_matches_the_whole_body(tmp_path):
     for k in ("beta", "beta_along_impact", "ejecta_mass_instantaneous", "crater_depth", "crater_radius"):
         a, b = float(full[k][-1]), float(half[k][-1])
         assert abs(b - a) <= 0.03 * abs(a), (k, a, b)
+    # the net crossed-ejecta momentum's direction: the same for both, the whole body's p_y zero (azimuth 0 or
+    # 180), and the DART beta's flag saying why it has a value or not (issue 31)
+    for k in ("ejecta_momentum_elevation", "ejecta_momentum_azimuth"):
+        a, b = float(full[k][-1]), float(half[k][-1])
+        assert a == pytest.approx(b, rel=0.03, abs=0.5), (k, a, b)
+    assert float(half["ejecta_momentum_azimuth"][-1]) in (pytest.approx(0.0, abs=1e-6), pytest.approx(180.0))
+    flag = half["beta_ejecta_direction_flag"]
+    assert int(flag[-1]) == int(full["beta_ejecta_direction_flag"][-1])
+    meaning = flag.attrs["flag_meanings"].split()[int(flag[-1]) + 1]
+    assert (meaning == "ejecta_momentum_not_against_impact") == bool(np.isnan(float(half["beta_ejecta_direction"][-1])))

@@ -30,7 +30,7 @@ import numpy as np
 import xarray as xr
 
 from .. import __version__
-from ..diagnostics import EJECTA_VELOCITY_GRID, beta_settled
+from ..diagnostics import EJECTA_DIRECTION_FLAGS, EJECTA_VELOCITY_GRID, beta_settled
 from ..io import cf
 from ..io.particles import write_netcdf
 from .provenance import provenance as environment_provenance
@@ -43,6 +43,13 @@ FINAL_VARIABLES = {
                   "crossed the detection surface"),
     "beta_along_impact": ("1", "momentum transfer efficiency along the incoming direction, end time"),
     "beta_ejecta_direction": ("1", "DART-definition beta (Cheng et al. 2023) along the net ejecta momentum"),
+    "beta_ejecta_direction_flag": ("1", "why beta_ejecta_direction has a value or not, end time (flag_meanings; "
+                                        "ejecta_momentum_not_against_impact: E.U >= 0, the DART formula has no "
+                                        "value)"),
+    "ejecta_momentum_elevation": ("degree", "angle of the net crossed-ejecta momentum above the target surface, "
+                                            "end time (90: straight up)"),
+    "ejecta_momentum_azimuth": ("degree", "direction of the net crossed-ejecta momentum's horizontal part from "
+                                          "downrange (0 downrange, 180 uprange; NaN where it has none), end time"),
     "beta_instantaneous": ("1", "NOT a momentum transfer: the instantaneous v_z >= v_esc criterion"),
     "ejecta_mass": ("kg", "mass that crossed the detection surface with speed >= escape velocity, end time"),
     "ejecta_mass_instantaneous": ("kg", "NOT the ejecta: mass with v_z >= escape velocity at the end time, wherever "
@@ -166,6 +173,11 @@ def reduce_campaign(camp, write=True, sweep_state="finished"):
         beta_t[i][inside] = np.interp(times[inside], t, b)
         ej_t[i][inside] = np.interp(times[inside], t, e)
     dv = {k: (dims, finals[k], {"units": u, "long_name": ln}) for k, (u, ln) in FINAL_VARIABLES.items()}
+    flag = finals["beta_ejecta_direction_flag"]  # a CF flag: -1 where the job has no result (or predates it)
+    dv["beta_ejecta_direction_flag"] = (dims, np.where(np.isfinite(flag) & (flag >= 0), flag, -1).astype(np.int8),
+                                        dict(dv["beta_ejecta_direction_flag"][2],
+                                             flag_values=np.arange(-1, len(EJECTA_DIRECTION_FLAGS), dtype=np.int8),
+                                             flag_meanings=cf.flag_meanings(("unknown",) + EJECTA_DIRECTION_FLAGS)))
     dv["wall_time"] = (dims, wall, {"units": "s", "long_name": "wall-clock time of the job"})
     dv["steps"] = (dims, steps, {"units": "1", "long_name": "time steps of the job"})
     dv["ejecta_mass_cumulative"] = (dims + ["ejecta_velocity"], cum,

@@ -13,6 +13,7 @@ from .conservation import conservation_errors
 from .convergence import richardson
 from .crater import crater
 from .ejecta import (
+    EJECTA_DIRECTION_FLAGS,
     EJECTA_VELOCITY_GRID,
     FATE_LANDS,
     FATE_NAMES,
@@ -26,14 +27,15 @@ from .ejecta import (
     cumulative_ejecta_mass,
     ejecta_mask,
     ejecta_mass,
+    ejecta_momentum_direction,
     momentum_transfer,
 )
 from .symmetry import WholeBody
 
 __all__ = [
-    "EJECTA_VELOCITY_GRID", "FATE_LANDS", "FATE_NAMES", "SETTLING_FRACTION", "ballistic_fate", "EjectaDetector",
+    "EJECTA_DIRECTION_FLAGS", "EJECTA_VELOCITY_GRID", "FATE_LANDS", "FATE_NAMES", "SETTLING_FRACTION", "ballistic_fate", "EjectaDetector",
     "beta_change_over_last_fraction", "beta_settled",
     "crossing_cumulative_mass", "crossing_momentum_transfer",
-    "cumulative_ejecta_mass", "ejecta_mask", "ejecta_mass", "momentum_transfer", "crater",
+    "cumulative_ejecta_mass", "ejecta_mask", "ejecta_momentum_direction", "ejecta_mass", "momentum_transfer", "crater",
     "conservation_errors", "richardson", "WholeBody",
 ]

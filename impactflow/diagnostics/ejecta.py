@@ -282,6 +282,38 @@ def crossing_momentum_transfer(p_ej, projectile_mass, impact_velocity):
     return beta, beta_u, beta_e
 
 
+#: why beta_ejecta_direction has (or has not) a value (`ejecta_momentum_direction`): 0 the DART formula applies;
+#: 1 no crossed-ejecta momentum yet (beta_ejecta_direction = 1 by convention); 2 the net crossed-ejecta momentum
+#: E does not oppose the impact (E.U >= 0: it leans downrange, or along the impact, more than it rises against it),
+#: so M dv = m U + m (beta - 1)(E.U) E has no beta >= 1 and beta_ejecta_direction is NaN
+EJECTA_DIRECTION_FLAGS = ("defined", "no_crossed_ejecta", "ejecta_momentum_not_against_impact")
+
+
+def ejecta_momentum_direction(p_ej, impact_velocity):
+    """(elevation deg, azimuth deg, flag) of the net crossed-ejecta momentum p_ej (kg m/s, (d,), z last).
+
+    elevation: the angle of p_ej above the target's surface plane (90: straight up; negative: downwards);
+    azimuth: its horizontal part's direction from +x, the downrange direction of an oblique impact (0:
+    downrange, 180: uprange; 2-D: 0 or 180; NaN where the horizontal part is zero, e.g. RZ or normal
+    incidence by symmetry); flag: the index in EJECTA_DIRECTION_FLAGS (why beta_ejecta_direction has a
+    value or not).  Both angles are NaN without crossed-ejecta momentum."""
+    p = np.asarray(p_ej, float)
+    U = np.asarray(impact_velocity, float)
+    p2 = float(np.dot(p, p))
+    if p2 == 0.0:
+        return float("nan"), float("nan"), 1
+    horizontal = p[:-1]
+    ph = float(np.sqrt(np.dot(horizontal, horizontal)))
+    elevation = float(np.degrees(np.arctan2(p[-1], ph)))
+    scale = np.sqrt(p2)
+    if ph <= 1e-12 * scale:
+        azimuth = float("nan")
+    else:
+        azimuth = float(np.degrees(np.arctan2(horizontal[1] if horizontal.size > 1 else 0.0, horizontal[0])))
+    flag = 0 if -float(np.dot(p, U)) > 0.0 else 2
+    return elevation, azimuth, flag
+
+
 def crossing_cumulative_mass(mass, speed, grid=EJECTA_VELOCITY_GRID):
     """M(>v) (kg) on the velocity grid: crossed mass with crossing speed >= each grid value."""
     order = np.argsort(speed)

@@ -66,6 +66,30 @@ def test_beta_definitions_by_hand():
     assert b == pytest.approx((2.5, 2.5, 2.5))
 
 
+def test_ejecta_momentum_direction_and_why_the_dart_beta_has_no_value_by_hand():
+    # 45 degrees along +x: U = 10 (cos 45, 0, -sin 45)
+    U = 10.0 * np.array([np.sqrt(0.5), 0.0, -np.sqrt(0.5)])
+    # ejecta rising uprange at 60 degrees above the surface: E.U = -0.97 < 0, the DART formula applies
+    p = 2.0 * np.array([-0.5, 0.0, np.sqrt(3.0) / 2.0])
+    el, az, flag = dg.ejecta_momentum_direction(p, U)
+    assert (el, az, flag) == (pytest.approx(60.0), pytest.approx(180.0), 0)
+    assert np.isfinite(dg.crossing_momentum_transfer(p, 1.0, U)[2])
+    # leaning downrange: p = (2, 0, 1), E.U = (2 - 1) sqrt(1/2) 10 / sqrt 5 > 0: no DART beta, flagged
+    p = np.array([2.0, 0.0, 1.0])
+    el, az, flag = dg.ejecta_momentum_direction(p, U)
+    assert el == pytest.approx(np.degrees(np.arctan(0.5))) and az == pytest.approx(0.0)
+    assert dg.EJECTA_DIRECTION_FLAGS[flag] == "ejecta_momentum_not_against_impact"
+    assert np.isnan(dg.crossing_momentum_transfer(p, 1.0, U)[2])
+    # off the impact plane (a whole body's p_y is 0; a sideways part gives the azimuth): atan2(1, -1) = 135
+    assert dg.ejecta_momentum_direction(np.array([-1.0, 1.0, 1.0]), U)[1] == pytest.approx(135.0)
+    # nothing crossed: both angles NaN, flag 'no_crossed_ejecta' (beta_ejecta_direction = 1)
+    el, az, flag = dg.ejecta_momentum_direction(np.zeros(3), U)
+    assert np.isnan(el) and np.isnan(az) and dg.EJECTA_DIRECTION_FLAGS[flag] == "no_crossed_ejecta"
+    # RZ / normal incidence: straight up, no horizontal part, azimuth NaN
+    el, az, flag = dg.ejecta_momentum_direction(np.array([0.0, 5.0]), np.array([0.0, -10.0]))
+    assert el == pytest.approx(90.0) and np.isnan(az) and flag == 0
+
+
 def test_cumulative_mass_from_crossing_speeds():
     mass = np.array([1.0, 2.0, 4.0])
     speed = np.array([0.5, 5.0, 50.0])
