@@ -7,6 +7,7 @@ from . import (  # noqa: F401
     compaction_strain,
     confined_compression,
     elastic,
+    flyer_plate,
     gravity_column,
     noh,
     noh_rz,
