@@ -39,6 +39,16 @@ DENSE_CELLS_ALWAYS = 1 << 22
 # cell side as a fraction of the median support: 1/2 scans 5^3 cells of side h (3.7x the
 # support volume in candidates) instead of 3^3 cells of side 2h (6.4x)
 CELL_FRACTION = 0.5
+# two cell levels (3-D): a particle whose reach spans more than this many cells of the median grid scans a
+# second, coarser grid instead (cells of CELL_FRACTION x SUPPORT x the median h of those particles).  In a
+# graded 3-D target the fine zone holds most particles, so the median grid is fine, and each coarse particle
+# (h up to 30x larger) scanned (2 x 60 + 1)^2 rows of it: deep_impact.toml at cppr 4 (12 097 particles) spent
+# 1 s per build, 93 % of its step, against 35 ms for the pair loops (2026-12-25: 547 -> 97-112 ms per step).
+# The second grid is used only where those particles' rows of the median grid outnumber the others'
+# COARSE_ROW_RATIO times: deep_impact.toml at t = 0 has a ratio of 11 at cppr 2, where the second grid cost
+# 8 % more per step (35.8-36.8 -> 39.3-39.7 ms), 28 at cppr 2.83 (56.6 -> 59.3 ms), 46 at cppr 4 (547 -> 97-116 ms)
+COARSE_REACH_CELLS = 2
+COARSE_ROW_RATIO = 35.0
 HALF_SUPPORT = 0.5 * SUPPORT
 # slots past the lists' end where the branch-free fill pass drops rejected candidates
 # (one per thread, thread id modulo this)
@@ -49,8 +59,14 @@ SUPPORT2 = SUPPORT * SUPPORT
 @njit(cache=True)
 def _cell_grid(x, h, box):
     """Cell origin, cell side and cell counts per axis."""
+    return _grid_of_side(x, box, CELL_FRACTION * SUPPORT * np.median(h))
+
+
+@njit(cache=True)
+def _grid_of_side(x, box, side_min):
+    """Cell origin, cell side and cell counts per axis for cells of side side_min (m; larger where the
+    extent would need more than MAX_CELLS_PER_AXIS)."""
     n, dim = x.shape
-    side_min = CELL_FRACTION * SUPPORT * np.median(h)
     origin = np.zeros(3)
     side = np.ones(3)
     ncell = np.ones(3, np.int64)
@@ -290,8 +306,9 @@ def _candidate(periodic, x0, x1, x2, xs, hs, q, p, h_i, s_i2, box3):
 
 @njit(cache=True, parallel=True)
 def _scan(dim, box3, periodic, order, origin, side, ncell, first, cell_keys, cell_start, xs, hs,
-          start, idx, nrev, fill):
-    """Gather, for each particle i, the j with r_ij < SUPPORT h_i and r_ij < SUPPORT h_ij.
+          level, query_level, start, idx, nrev, fill):
+    """Gather, for each particle i with level[i] == query_level, the j with r_ij < SUPPORT h_i and
+    r_ij < SUPPORT h_ij (the other particles' lists are left to the scan of their own level's grid).
 
     The cells within reach are visited as runs along the row axis (the last
     axis, contiguous in key order), so each run is one contiguous range of
@@ -303,6 +320,8 @@ def _scan(dim, box3, periodic, order, origin, side, ncell, first, cell_keys, cel
     row = dim - 1
     for p in prange(n):
         i = order[p]
+        if level[i] != query_level:
+            continue
         h_i = hs[p]
         x0 = xs[p, 0]
         x1 = xs[p, 1]
@@ -454,9 +473,39 @@ class NeighbourSearch:
         self._first = np.zeros(1, np.int32)
         self._idx = np.zeros(0, np.int32)
 
+    def _ensure_coarse(self, n):
+        """The second (coarse) grid's sort buffers."""
+        if getattr(self, "_n_coarse", -1) != n:
+            self._n_coarse = n
+            self.order_c = np.empty(n, np.int64)
+            self.xs_c = np.zeros((n, 3))
+            self.hs_c = np.empty(n)
+            self.keys_c = self.hs_c.view(np.int64)
+            self._first_c = np.zeros(1, np.int32)
+
+    def _sorted_grid(self, x, h, box, origin, side, ncell, keys, order, xs, hs, first_buf):
+        """Sort the particles into the cell grid (origin, side, ncell): (first, cell_keys, cell_start, first
+        buffer), and x, h gathered in cell order into xs, hs (keys lives in hs's memory)."""
+        n = x.shape[0]
+        _cell_keys(x, box, origin, side, ncell, keys)
+        total_cells = int(ncell[0] * ncell[1] * ncell[2])
+        if total_cells <= max(DENSE_CELLS_PER_PARTICLE * n, DENSE_CELLS_ALWAYS):
+            if first_buf.size < total_cells + 1:
+                first_buf = np.empty(int(1.25 * total_cells) + 1, np.int32)
+            first = first_buf[:total_cells + 1]
+            _counting_sort(keys, first, order)
+            cell_keys = np.empty(0, np.int64)
+            cell_start = np.empty(0, np.int64)
+        else:
+            first = np.empty(0, np.int32)
+            cell_keys, cell_start = _sparse_sort(keys, order)
+        _gather_sorted(x, h, order, xs, hs)
+        return first, cell_keys, cell_start, first_buf
+
     def _ensure(self, n):
         if n != self._n:
             self._n = n
+            self.level = np.zeros(n, np.int8)
             self.order = np.empty(n, np.int64)
             self.xs = np.zeros((n, 3))
             self.hs = np.empty(n)
@@ -476,27 +525,38 @@ class NeighbourSearch:
                              f"(positions must be finite and h finite and > 0)")
         self._ensure(n)
         origin, side, ncell = _cell_grid(x, h, box)
-        _cell_keys(x, box, origin, side, ncell, self.keys)
-        total_cells = int(ncell[0] * ncell[1] * ncell[2])
-        if total_cells <= max(DENSE_CELLS_PER_PARTICLE * n, DENSE_CELLS_ALWAYS):
-            if self._first.size < total_cells + 1:
-                self._first = np.empty(int(1.25 * total_cells) + 1, np.int32)
-            first = self._first[:total_cells + 1]
-            _counting_sort(self.keys, first, self.order)
-            cell_keys = np.empty(0, np.int64)
-            cell_start = np.empty(0, np.int64)
+        # 3-D: the particles whose reach spans more than COARSE_REACH_CELLS cells scan a coarser grid
+        level = self.level
+        coarse = None
+        if dim == 3:
+            np.greater(SUPPORT * h, COARSE_REACH_CELLS * float(side.min()), out=level, casting="unsafe")
+            big = level.view(np.bool_)
+            # only where their rows of the median grid outnumber the others' COARSE_ROW_RATIO times
+            rows = (2.0 * np.ceil(SUPPORT * h / float(side.min())) + 1.0) ** 2
+            if big.any() and rows[big].sum() <= COARSE_ROW_RATIO * rows[~big].sum():
+                level[:] = 0
+            if level.any():
+                self._ensure_coarse(n)
+                side_c = CELL_FRACTION * SUPPORT * float(np.median(h[level.view(np.bool_)]))
+                coarse = _grid_of_side(x, box, side_c)
         else:
-            first = np.empty(0, np.int32)
-            cell_keys, cell_start = _sparse_sort(self.keys, self.order)
-        _gather_sorted(x, h, self.order, self.xs, self.hs)
+            level[:] = 0
+        first, cell_keys, cell_start, self._first = self._sorted_grid(
+            x, h, box, origin, side, ncell, self.keys, self.order, self.xs, self.hs, self._first)
         box3 = np.zeros(3)
         box3[:dim] = box
         periodic = bool(np.any(box3 > 0.0))
         start = self.start
         start[0] = 0
-        args = (dim, box3, periodic, self.order, origin, side, ncell, first, cell_keys, cell_start,
-                self.xs, self.hs)
-        _scan(*args, start, self._idx, self.nrev, False)
+        grids = [(dim, box3, periodic, self.order, origin, side, ncell, first, cell_keys, cell_start,
+                  self.xs, self.hs, level, 0)]
+        if coarse is not None:
+            first_c, keys_c, start_c, self._first_c = self._sorted_grid(
+                x, h, box, *coarse, self.keys_c, self.order_c, self.xs_c, self.hs_c, self._first_c)
+            grids.append((dim, box3, periodic, self.order_c, *coarse, first_c, keys_c, start_c,
+                          self.xs_c, self.hs_c, level, 1))
+        for args in grids:
+            _scan(*args, start, self._idx, self.nrev, False)
         n_rev = int(_count_total(start, self.nrev))
         need = int(start[n]) + n_rev + SPARE_SLOTS  # + the fill pass's spare slots
         if self._idx.size < need:
@@ -504,7 +564,8 @@ class NeighbourSearch:
             # not by a reallocation at every build
             grown = 1.1 * self._idx.size if self._idx.size else 0.0
             self._idx = np.empty(int(max(self.LIST_SLACK * need, grown)), np.int32)
-        _scan(*args, start, self._idx, self.nrev, True)
+        for args in grids:
+            _scan(*args, start, self._idx, self.nrev, True)
         total = int(start[n])
         if n_rev > 0:
             # keys (hs's memory) and xs are dead after the scan: scratch for the symmetrising

@@ -113,3 +113,25 @@ def test_huge_smoothing_length_scans_each_cell_once():
         ref = brute_force_neighbours(x, h, box)
         for i in range(50):
             assert sorted(idx[start[i]:start[i + 1]].tolist()) == sorted(ref[i])
+
+
+@pytest.mark.parametrize("periodic", [False, True])
+def test_graded_3d_lists_with_two_cell_levels_equal_brute_force(periodic):
+    """A graded 3-D cloud: most particles fine, a shell of particles with h 5-30x larger, which scan the
+    second, coarser grid (neighbours.COARSE_REACH_CELLS); the lists are still exactly brute force's."""
+    from impactflow.engine.neighbours import COARSE_REACH_CELLS, SUPPORT, _cell_grid
+    rng = np.random.default_rng(7 + periodic)
+    fine = rng.random((1500, 3)) * 0.5 + 0.25
+    outer = rng.random((300, 3))
+    x = np.concatenate([fine, outer])
+    h = np.concatenate([np.full(1500, 0.02), rng.uniform(0.1, 0.6, 300)])
+    box = np.full(3, 1.0 if periodic else 0.0)
+    _, side, _ = _cell_grid(x, h, box)
+    assert np.sum(SUPPORT * h > COARSE_REACH_CELLS * side.min()) >= 250  # the second level is used
+    start, idx = build_neighbours(x, h, box)
+    ref = brute_force_neighbours(x, h, box)
+    for i in range(x.shape[0]):
+        found = idx[start[i]:start[i + 1]].tolist()
+        assert len(found) == len(set(found)), "duplicate neighbour"
+        assert set(found) == ref[i], f"particle {i}"
+    assert idx.size > 10 * x.shape[0]
