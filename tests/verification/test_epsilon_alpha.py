@@ -69,6 +69,7 @@ def test_p_alpha_matched_by_construction_gives_the_same_hugoniot(alpha0):
         assert ea[key] == pytest.approx(ea[key + "_exact"], rel=0.03), key
 
 
+@pytest.mark.slow  # 24 s; the matched-Hugoniot and piston checks stay in the default suite
 def test_on_a_hot_matrix_the_models_part():
     """Tillotson basalt: the same cold match, but P-alpha compacts further behind the hot shock."""
     ea = _run(alpha0=1.5, model="epsilon_alpha").dataset.attrs

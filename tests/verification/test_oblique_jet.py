@@ -54,6 +54,7 @@ def test_viscosity_slows_and_heats_the_jet_less_at_finer_resolution():
     assert fine.errors["energy_error"] < 1e-4
 
 
+@pytest.mark.slow  # 39 s; the switch and Balsara are opt-in (no shipped campaign uses them); the inviscid jet stays
 def test_switch_with_balsara_recovers_the_jet():
     """The Morris-Monaghan switch (alpha 0-1) with Balsara's limiter: alpha decays in the shock-free
     collision, and the jet leaves at the theory's speed with the theory's mass."""
