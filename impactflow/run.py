@@ -488,21 +488,15 @@ class Recorder:
                 dv[k] = (("time", "ejecta_velocity"), np.array(self.cumulative).reshape(len(self.time), grid.size),
                          {"units": units, "long_name": long_name})
             elif k == "beta_ejecta_direction_flag":  # -1: an output written before the flag existed (a restart)
-                a = np.array(self.rows[k], dtype=float)
-                dv[k] = ("time", np.where(np.isfinite(a), a, -1).astype(np.int8),
-                         {"units": units, "long_name": long_name,
-                          "flag_values": np.arange(-1, len(dg.EJECTA_DIRECTION_FLAGS), dtype=np.int8),
-                          "flag_meanings": cf.flag_meanings(("unknown",) + dg.EJECTA_DIRECTION_FLAGS)})
+                codes, flags = cf.flag_codes(self.rows[k], ("unknown",) + dg.EJECTA_DIRECTION_FLAGS)
+                dv[k] = ("time", codes, {"units": units, "long_name": long_name, **flags})
             else:
                 dv[k] = ("time", np.array(self.rows[k]), {"units": units, "long_name": long_name})
         for k, (units, long_name) in COST_VARIABLES.items():
             a = np.array(self.rows[k], dtype=float)
             if k in _COST_FLAGS:
-                names = ("none",) + _COST_FLAGS[k]
-                dv[k] = ("time", np.where(np.isfinite(a), a, -1).astype(np.int8),
-                         {"units": units, "long_name": long_name,
-                          "flag_values": np.arange(-1, len(names) - 1, dtype=np.int8),
-                          "flag_meanings": cf.flag_meanings(names)})
+                codes, flags = cf.flag_codes(a, ("none",) + _COST_FLAGS[k])
+                dv[k] = ("time", codes, {"units": units, "long_name": long_name, **flags})
                 if k == "dt_limiter_material":
                     dv[k][2]["material_names"] = " ".join(self.cost.names)
             else:

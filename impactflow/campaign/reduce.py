@@ -173,11 +173,9 @@ def reduce_campaign(camp, write=True, sweep_state="finished"):
         beta_t[i][inside] = np.interp(times[inside], t, b)
         ej_t[i][inside] = np.interp(times[inside], t, e)
     dv = {k: (dims, finals[k], {"units": u, "long_name": ln}) for k, (u, ln) in FINAL_VARIABLES.items()}
-    flag = finals["beta_ejecta_direction_flag"]  # a CF flag: -1 where the job has no result (or predates it)
-    dv["beta_ejecta_direction_flag"] = (dims, np.where(np.isfinite(flag) & (flag >= 0), flag, -1).astype(np.int8),
-                                        dict(dv["beta_ejecta_direction_flag"][2],
-                                             flag_values=np.arange(-1, len(EJECTA_DIRECTION_FLAGS), dtype=np.int8),
-                                             flag_meanings=cf.flag_meanings(("unknown",) + EJECTA_DIRECTION_FLAGS)))
+    # a CF flag: -1 where the job has no result (or predates it)
+    codes, flags = cf.flag_codes(finals["beta_ejecta_direction_flag"], ("unknown",) + EJECTA_DIRECTION_FLAGS)
+    dv["beta_ejecta_direction_flag"] = (dims, codes, {**dv["beta_ejecta_direction_flag"][2], **flags})
     dv["wall_time"] = (dims, wall, {"units": "s", "long_name": "wall-clock time of the job"})
     dv["steps"] = (dims, steps, {"units": "1", "long_name": "time steps of the job"})
     dv["ejecta_mass_cumulative"] = (dims + ["ejecta_velocity"], cum,

@@ -330,6 +330,7 @@ class Simulation:
         # reused lists (a skin > 0), except with grad-h, whose lists follow its h solve
         self.verlet = VerletReference(skin, n, d) if skin > 0.0 and not physics.grad_h else None
         self._nbr = None
+        self._order_real = None  # (n, the cell order of the real particles) of the current lists (`_real_order`)
         if self.axis is not None and self.verlet is not None:
             self._ext_x = np.zeros((0, d))
             self._ext_h = np.zeros(0)
@@ -681,9 +682,13 @@ class Simulation:
         return int(nbr_start[n]), gradv, scale
 
     def _real_order(self, n):
-        """The neighbour search's cell order of the extended set restricted to the real particles (< n)."""
-        order = self.neighbours.order
-        return order[order < n]
+        """The neighbour search's cell order of the extended set restricted to the real particles (< n): taken
+        once per list build (reused lists reuse it), not at every evaluation."""
+        cached = self._order_real
+        if cached is None or cached[0] != n:
+            order = self.neighbours.order
+            cached = self._order_real = (n, order[order < n])
+        return cached[1]
 
     def _pair_loops_rz(self, p, t0):
         """The pair loops of an RZ evaluation over the particles and their mirror images across
@@ -764,6 +769,7 @@ class Simulation:
 
     def _neighbour_lists(self, p, x=None, h=None):
         """Neighbour lists of p (or of the positions x and smoothing lengths h given: RZ's extended set)."""
+        self._order_real = None  # the new lists' cell order (`_real_order`)
         try:
             return self.neighbours.build(p.x if x is None else x, p.h if h is None else h, self.box)
         except ValueError as exc:

@@ -84,6 +84,14 @@ def flag_meanings(names):
     return " ".join(words)
 
 
+def flag_codes(values, names):
+    """(int8 codes, attributes) of a CF flag variable: float values 0 .. len(names) - 2 as they are, NaN or
+    negative as -1 (names[0], e.g. 'none' or 'unknown'), with flag_values and flag_meanings."""
+    a = np.asarray(values, dtype=float)
+    codes = np.where(np.isfinite(a) & (a >= 0), a, -1).astype(np.int8)
+    return codes, {"flag_values": np.arange(-1, len(names) - 1, dtype=np.int8), "flag_meanings": flag_meanings(names)}
+
+
 def encoding(ds, encoding=None):
     """netCDF encoding for ``ds``: the given one, plus no _FillValue on any coordinate (CF 2.5.1)."""
     enc = {k: dict(v) for k, v in (encoding or {}).items()}

@@ -281,6 +281,14 @@ class Material:
             return self.eos_params["K0"]
         return None
 
+    def strengthless(self, **kw):
+        """A copy without strength or fracture (shear modulus, yield, melt softening, flaws and the Collins
+        parameters removed: a fluid of the same EOS), named '<name> (strengthless)'; kw: further overrides
+        (`with_overrides`)."""
+        kw = dict(shear_modulus=None, yield_stress=None, melt_energy=None, weibull_k=None, weibull_m=None,
+                  strength_model="von_mises", **{k: None for k in COLLINS_FIELDS}, **kw)
+        return self.with_overrides(name=kw.pop("name", f"{self.name} (strengthless)"), **kw)
+
     def with_overrides(self, **kw):
         """A validated copy with some values replaced.
 

@@ -41,14 +41,6 @@ from .lattice import lattice
 from .schema import target_volume
 
 TARGET, PROJECTILE = 0, 1
-_STRENGTH_KEYS = dict(shear_modulus=None, yield_stress=None, melt_energy=None, weibull_k=None, weibull_m=None,
-                      strength_model="von_mises", **{k: None for k in mats.COLLINS_FIELDS})
-
-
-def _strengthless(m):
-    return m.with_overrides(name=f"{m.name} (strengthless)", **_STRENGTH_KEYS)
-
-
 def collins_overrides(matrix, t):
     """The Collins parameters the scene's target table sets on ``matrix`` ({field: value}).
 
@@ -96,7 +88,7 @@ def scene_materials(s):
     if t["density"] is not None:
         matrix = matrix.with_overrides(rho0=t["density"], name=f"{matrix.name} (rho0={t['density']:g})")
     if not t["strength"] and matrix.has_strength:
-        matrix = _strengthless(matrix)
+        matrix = matrix.strengthless()
     matrix = _with_strength_model(matrix, t)
     a0 = t["alpha0"]
     if a0 == 1.0:
@@ -133,7 +125,7 @@ def scene_materials(s):
     if pr["density"] is not None:
         proj = proj.with_overrides(rho0=pr["density"], name=f"{proj.name} (rho0={pr['density']:g})")
     if not pr["strength"] and proj.has_strength:
-        proj = _strengthless(proj)
+        proj = proj.strengthless()
     a0p = pr.get("alpha0") or 1.0
     if a0p > 1.0:
         # a porous projectile (e.g. Raducan et al. 2019's 63 % porous aluminium): the matrix's
@@ -306,7 +298,8 @@ def build(s):
     rz = run["dimension"] == "rz"  # axisymmetric: (r, z) particles standing for rings (engine.axis)
     dim = 2 if rz else run["dimension"]
     mirror = run.get("symmetry") == "mirror_y"  # the half y > 0, mirrored in y = 0 (engine.axis)
-    if mirror and not symmetric_y_lattice(dim, res["lattice"]):
+    sym_y = symmetric_y_lattice(dim, res["lattice"])  # lattices built mirror symmetric about y = 0
+    if mirror and not sym_y:
         raise ValueError("run.symmetry = 'mirror_y' needs a 3-D cubic lattice (scene.load refuses the rest)")
     target, proj = scene_materials(s)
     flags, reasons = select_physics(s, target, proj)
@@ -337,9 +330,9 @@ def build(s):
         coarse = res["coarse_spacing"] if res["coarse_spacing"] > 0 else math.inf
         xt, vol_t, sp_t = graded_half_ball(dim, t["radius"], dx, r_core, res["grading_ratio"], coarse,
                                            lambda d, step, lo, hi: lattice(res["lattice"], d, step, lo, hi,
-                                                                           symmetric_y=symmetric_y_lattice(d, res["lattice"])),
+                                                                           symmetric_y=sym_y),
                                            seed=run["seed"], axisymmetric=rz, zone=crater_zone(res, r_p),
-                                           symmetric_y=symmetric_y_lattice(dim, res["lattice"]))
+                                           symmetric_y=sym_y)
         reasons.append(f"graded resolution: spacing {dx:.4g} m within {r_core:.4g} m of the impact point "
                        f"({res['fine_radius']:g} projectile radii), growing by {res['grading_ratio']:g} per shell "
                        f"to {float(sp_t.max()):.4g} m at the boundary"

@@ -37,16 +37,6 @@ DEFAULTS = dict(resolution=800, velocity=7000.0, target_alpha0=1.1, target_eps_e
                 t_end=2.0e-5, hdx=1.3, density="continuity", courant=0.3, av_alpha=1.0, av_beta=2.0,
                 domain_factor=1.3, av_switch=False, av_switch_solids=False)
 
-_STRENGTHLESS = dict(shear_modulus=None, yield_stress=None, melt_energy=None, weibull_k=None, weibull_m=None,
-                     intact_cohesion=None, intact_friction=None, strength_limit=None, cohesion=None, friction=None)
-
-
-def _strengthless(name, **over):
-    m = get(name)
-    keep = {k: v for k, v in _STRENGTHLESS.items() if hasattr(m, k)}
-    return m.with_overrides(**keep, **over, name=f"{name} (strengthless)")
-
-
 def impedance_match(velocity, target, flyer):
     """(u m/s, target StrainShock, flyer StrainShock): P_target(u) = P_flyer(velocity - u).
 
@@ -65,8 +55,8 @@ def impedance_match(velocity, target, flyer):
           "the published Hugoniots", DEFAULTS)
 def run(params):
     V, t_end = params["velocity"], params["t_end"]
-    basalt = _strengthless("basalt", rho0=params["target_rho_s0"])
-    alu = _strengthless("aluminium")
+    basalt = get("basalt").strengthless(rho0=params["target_rho_s0"])
+    alu = get("aluminium").strengthless()
     law_t = strain_hugoniot.StrainLaw(alpha_0=params["target_alpha0"], eps_e0=params["target_eps_e0"],
                                       kappa=params["target_kappa"])
     law_p = strain_hugoniot.StrainLaw(alpha_0=params["projectile_alpha0"], eps_e0=params["projectile_eps_e0"],
