@@ -85,6 +85,11 @@ SUMMARY_VARIABLES = {
                                         "Jutzi 2007 section 4.2; 2-D: kg per m of depth)"),
     "ejecta_mass_cumulative": ("kg", "cumulative ejecta mass M(>v): crossed mass with crossing speed >= "
                                      "ejecta_velocity"),
+    "beta_in_flight": ("1", "ejecta on their way, not yet booked: the outward momentum of the material between "
+                            "the pre-impact surface and the detection surface that has not crossed it and moves "
+                            "outward at escape velocity or faster, over p_proj,n; beta + beta_in_flight bounds the "
+                            "crossed beta from above while the flow coasts (run.beta_tolerance waits until it is "
+                            "below the tolerance x beta)"),
     "beta_change_last_fifth": ("1", "relative change of beta over the last fifth of the run so far, "
                                     "(beta(t) - beta(0.8 t)) / beta(t) (run.beta_tolerance stops on it)"),
     "crater_depth": ("m", "crater depth below the original surface"),
@@ -431,6 +436,7 @@ class Recorder:
                                                                  np.sqrt(np.sum(det.velocity ** 2, axis=1)),
                                                                  self.v_esc, p_normal, sim.time)
         self.beta_then = beta_then
+        p_flight, _ = det.in_flight(p.x, p.v, p.m, self.v_esc)
         # per-particle initial spacing (graded targets): h_cap = H_CAP_FACTOR x the initial h = hdx x spacing, and
         # the target particle that started nearest the impact point has st.spacing (the fine core)
         r0 = np.where(p.mat == TARGET, np.sum((p.extra.get("x0", p.x) - st.impact_point) ** 2, axis=1), np.inf)
@@ -444,7 +450,7 @@ class Recorder:
                                   spacing=sp_c, rho=rho_c, rho_min=CRATER_RHO_FRACTION * st.materials[0].bulk_density,
                                   lining=~target_c)
         mass_e, mom_e, en_e = dg.conservation_errors(whole.totals(self.totals0), whole.totals(sim.totals_with_absorbed()))
-        vals = dict(beta=beta, beta_change_last_fifth=change, beta_along_impact=beta_u, beta_ejecta_direction=beta_e, beta_instantaneous=beta_i,
+        vals = dict(beta=beta, beta_in_flight=p_flight / p_normal, beta_change_last_fifth=change, beta_along_impact=beta_u, beta_ejecta_direction=beta_e, beta_instantaneous=beta_i,
                     beta_ejecta_direction_flag=e_flag, ejecta_momentum_elevation=elevation,
                     ejecta_momentum_azimuth=azimuth,
                     ejecta_mass=float(np.sum(det.mass[ej])), ejecta_mass_instantaneous=mass_i, crater_depth=depth, crater_radius=radius,
@@ -878,7 +884,8 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
                 capped = (k, exc)
                 break
             vals = rec.record(sim)
-            settled = dg.beta_settled(rec.beta_then, vals["beta_change_last_fifth"], tolerance, outputs=k + 1)
+            settled = dg.beta_settled(rec.beta_then, vals["beta_change_last_fifth"], tolerance, outputs=k + 1,
+                                      in_flight=vals["beta_in_flight"], beta_now=vals["beta"])
             if not settled:
                 if coarsen_at is not None and factor > 1 and not coarsened and sim.time >= coarsen_at * (1.0 - 1e-9):
                     c = rec.coarsen(sim, factor)
@@ -906,6 +913,8 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
             if settled:
                 say(f"# beta settled at t = {sim.time:.4g} s: it changed by {100 * vals['beta_change_last_fifth']:.3g} % "
                     f"over the last fifth (run.beta_tolerance = {100 * tolerance:g} %); the run is complete")
+                say(f"# in flight below the detection surface then: {vals['beta_in_flight']:.3g} of p_proj,n "
+                    f"(below {100 * tolerance:g} % of beta)")
                 break
         if capped is not None:
             k, exc = capped

@@ -60,6 +60,9 @@ FINAL_VARIABLES = {
     "momentum_error": ("1", "relative error of the total momentum"),
     "energy_error": ("1", "relative error of the total energy"),
     "impact_spacing": ("m", "the target's particle spacing at the impact point"),
+    "beta_in_flight": ("1", "ejecta on their way at the end, not yet booked: outward momentum of the uncrossed "
+                            "material between the surface and the detection surface moving outward at escape "
+                            "velocity or faster, over p_proj,n (beta + beta_in_flight bounds beta from above)"),
     "beta_change_last_fifth": ("1", "relative change of beta over the last fifth of the run, "
                                     "(beta(t_end) - beta(0.8 t_end)) / beta(t_end)"),
     "end_time": ("s", "simulated time the job reached (earlier than run.end_time when beta settled, "
@@ -163,8 +166,10 @@ def reduce_campaign(camp, write=True, sweep_state="finished"):
             t_s, b_s = series[i][0], series[i][1]
             beta_then = float(np.interp(0.8 * t_s[-1], t_s, b_s))
             change = finals["beta_change_last_fifth"][i]
+            flight = float(s["beta_in_flight"].values[-1]) if "beta_in_flight" in s else 0.0  # older runs: none
             settled[i] = int(s.attrs.get("end_reason", "") == "beta_settled"
-                             or (np.isfinite(change) and beta_settled(beta_then, change, tol, outputs=t_s.size - 1)))
+                             or (np.isfinite(change) and beta_settled(beta_then, change, tol, outputs=t_s.size - 1,
+                                                                      in_flight=flight, beta_now=float(b_s[-1]))))
     times = np.unique(np.round(np.concatenate([v[0] for v in series.values()]), 12)) if series else np.zeros(1)
     beta_t = np.full(shape + (times.size,), np.nan)
     ej_t = np.full(shape + (times.size,), np.nan)

@@ -196,6 +196,15 @@ class EjectaDetector:
         self.state = self.state[~gone]
         return fate
 
+    def in_flight(self, x, v, m, v_esc):
+        """(outward momentum kg m/s, mass kg) of the ejecta still on their way: the particles that have not
+        crossed the detection surface, lie between the pre-impact surface and it, and move outward at
+        v_esc (m/s) or faster.  Whole-body values (mass_factor).  They cross next unless something stops
+        them, so beta + this momentum / p_proj,n bounds the crossed beta from above while the flow coasts."""
+        level, vout = self._level(x, v)
+        sel = (self.state != self.CROSSED) & (level >= 0.0) & (level < self.height) & (vout >= v_esc)
+        return self.mass_factor * float(np.sum(m[sel] * vout[sel])), self.mass_factor * float(np.sum(m[sel]))
+
     def ejecta(self, v_esc):
         """Mask over the crossings: speed at crossing >= v_esc (m/s)."""
         return np.sqrt(np.sum(self.velocity ** 2, axis=1)) >= v_esc
@@ -348,11 +357,18 @@ def beta_change_over_last_fraction(cross_time, mass, v_normal, speed, v_esc, p_n
 SETTLING_MIN_OUTPUTS = 10
 
 
-def beta_settled(beta_then, change, tolerance, outputs=None):
+def beta_settled(beta_then, change, tolerance, outputs=None, in_flight=0.0, beta_now=None):
     """True when beta has settled: some ejecta had crossed before the last fraction of the run
     (beta_then > 1, so that a run is not 'settled' before its ejecta arrive), the run has made at
-    least SETTLING_MIN_OUTPUTS outputs (``outputs``, None: not checked) and the relative change over
-    the last fraction is below tolerance (a fraction, e.g. 0.01)."""
+    least SETTLING_MIN_OUTPUTS outputs (``outputs``, None: not checked), the relative change over
+    the last fraction is below tolerance (a fraction, e.g. 0.01), and the ejecta still in flight
+    below the detection surface (``in_flight``, their outward momentum over p_proj,n,
+    `EjectaDetector.in_flight`) would add less than tolerance x beta (``beta_now``; None: not
+    checked).  Without the last condition a run "settled" between two arrivals of slow, massive
+    rings: issue 33's momentum transfer at alpha_0 = 1 at 0.18 s with beta 4.17 and 0.46 in flight,
+    beta 4.99 at 0.5 s."""
     if outputs is not None and outputs < SETTLING_MIN_OUTPUTS:
+        return False
+    if beta_now is not None and not in_flight < tolerance * beta_now:
         return False
     return bool(tolerance > 0.0 and beta_then > 1.0 and abs(change) < tolerance)

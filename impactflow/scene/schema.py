@@ -193,8 +193,10 @@ SCHEMA = {
         "allow_unvalidated_rz": Key(bool, None, "-", "no longer needed (RZ impact scenes run without it since "
                                     "2026-12-17); accepted so that older scene files still load"),
         "beta_tolerance": Key(float, None, "-", "stop early, as complete, once beta has changed by less than this "
-                              "fraction over the last fifth of the run (checked at each output; end_time is then "
-                              "the longest run; unset: run to end_time)", check="positive"),
+                              "fraction over the last fifth of the run and the ejecta still in flight below the "
+                              "detection surface (summary.nc beta_in_flight) would add less than this fraction of "
+                              "beta (checked at each output; end_time is then the longest run; unset: run to "
+                              "end_time)", check="positive"),
         "max_wall_s": Key(float, 0.0, "s", "the run's wall-clock budget (0: no limit): once spent, the run stops "
                           "as capped, a checkpoint and not a failure: its results up to the last output stand, and "
                           "a restart (sweep --continue) continues it with a new budget", check="nonnegative"),

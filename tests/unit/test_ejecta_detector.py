@@ -119,3 +119,32 @@ def test_beta_change_over_the_last_fifth_by_hand():
     from impactflow.diagnostics.ejecta import SETTLING_MIN_OUTPUTS
     assert not dg.beta_settled(then, change, 0.08, outputs=SETTLING_MIN_OUTPUTS - 1)
     assert dg.beta_settled(then, change, 0.08, outputs=SETTLING_MIN_OUTPUTS)
+
+
+def test_in_flight_momentum_by_hand():
+    """Plane at z = 1 m, v_esc = 1 m/s, a half domain (mass_factor 2).  In flight: particle 1 (2 kg, z = 0.5,
+    v_z = 3) and 3 (4 kg, z = 0, v_z = 1, on the surface and at v_esc exactly): 2 x (2 x 3 + 4 x 1) = 20 kg m/s,
+    mass 2 x 6 = 12 kg.  Not: 0 (below the surface), 2 (too slow), 4 (above the plane: crossed), 5 (falling)."""
+    det = dg.EjectaDetector(6, 2, height=1.0, mass_factor=2.0)
+    m = np.array([1.0, 2.0, 3.0, 4.0, 5.0, 6.0])
+    x = np.array([[0.0, -0.5], [0.0, -0.2], [0.0, 0.2], [0.0, -0.1], [0.0, 0.5], [0.0, 0.5]])
+    v = np.array([[0.0, 9.0], [0.0, 3.0], [0.0, 0.5], [0.0, 1.0], [0.0, 8.0], [0.0, -2.0]])
+    det.update(x, v, m, 0.0)
+    x[:, 1] = [-0.3, 0.5, 0.3, 0.0, 1.2, 0.4]
+    det.update(x, v, m, 1e-3)
+    assert det.index.tolist() == [4]
+    p, mass = det.in_flight(x, v, m, 1.0)
+    assert (p, mass) == (pytest.approx(20.0), pytest.approx(12.0))
+    # particle 4 falls back below the plane: crossed already, so not in flight twice
+    x[4, 1], v[4, 1] = 0.9, 1.5
+    det.update(x, v, m, 2e-3)
+    assert det.in_flight(x, v, m, 1.0)[0] == pytest.approx(20.0)
+
+
+def test_settled_waits_for_the_ejecta_in_flight():
+    """Beta changed by 0.5 % over the last fifth (tolerance 1 %), beta 2: settled only once the momentum in
+    flight is below 1 % of beta, 0.02 p_proj,n."""
+    assert not dg.beta_settled(1.99, 0.005, 0.01, in_flight=0.46, beta_now=2.0)
+    assert not dg.beta_settled(1.99, 0.005, 0.01, in_flight=0.02, beta_now=2.0)
+    assert dg.beta_settled(1.99, 0.005, 0.01, in_flight=0.0199, beta_now=2.0)
+    assert dg.beta_settled(1.99, 0.005, 0.01, in_flight=0.46)  # beta_now None: not checked (older callers)
