@@ -450,7 +450,8 @@ class Recorder:
                                   spacing=sp_c, rho=rho_c, rho_min=CRATER_RHO_FRACTION * st.materials[0].bulk_density,
                                   lining=~target_c)
         mass_e, mom_e, en_e = dg.conservation_errors(whole.totals(self.totals0), whole.totals(sim.totals_with_absorbed()))
-        vals = dict(beta=beta, beta_in_flight=p_flight / p_normal, beta_change_last_fifth=change, beta_along_impact=beta_u, beta_ejecta_direction=beta_e, beta_instantaneous=beta_i,
+        vals = dict(beta=beta, beta_in_flight=p_flight / p_normal, beta_change_last_fifth=change,
+                    beta_along_impact=beta_u, beta_ejecta_direction=beta_e, beta_instantaneous=beta_i,
                     beta_ejecta_direction_flag=e_flag, ejecta_momentum_elevation=elevation,
                     ejecta_momentum_azimuth=azimuth,
                     ejecta_mass=float(np.sum(det.mass[ej])), ejecta_mass_instantaneous=mass_i, crater_depth=depth, crater_radius=radius,
