@@ -587,7 +587,7 @@ def _save_restart(path, sim, rec, k_out, wall_s, scene, coarsened=None):
         arrays["rho_ref"] = sim.rho_ref
     ref = sim.neighbour_reference()
     if ref is not None:  # the state the reused neighbour lists were built for: the restart rebuilds them
-        arrays["nbr_ref_x"], arrays["nbr_ref_h"] = ref
+        arrays["nbr_ref_x"], arrays["nbr_ref_h"], arrays["nbr_ref_skin"] = ref
     for k, a in rec.state().items():
         arrays[f"rec_{k}"] = a
     meta = dict(time=sim.time, dt=sim.dt, steps=sim.stats.steps, pairs=sim.stats.pairs,
@@ -759,7 +759,8 @@ def run_scene(scene, outdir, restart=False, echo=None, progress_every_s=2.0, sto
             sim.dt_crit[...] = saved["dt_crit"]
         sim._have_rates = meta["have_rates"]
         if "nbr_ref_x" in saved:
-            sim.restore_neighbour_reference(saved["nbr_ref_x"], saved["nbr_ref_h"])
+            sim.restore_neighbour_reference(saved["nbr_ref_x"], saved["nbr_ref_h"],
+                                            saved["nbr_ref_skin"] if "nbr_ref_skin" in saved else None)
         sim.absorbed_momentum[...] = meta.get("absorbed_momentum", 0.0)
         sim.absorbed_energy = float(meta.get("absorbed_energy", 0.0))
         sim.external_momentum[...] = meta.get("external_momentum", 0.0)

@@ -579,11 +579,12 @@ class NeighbourSearch:
 def moved_beyond_skin(x, h, x_ref, h_ref, skin, box):
     """How many particles have used up their half of the Verlet skin since the lists were built.
 
-    Lists built with h_b = (1 + skin) h_ref hold every pair with r_ref < SUPPORT (1 + skin) h_ref,ij.
+    Lists built with h_b,k = (1 + skin_k) h_ref,k hold every pair with r_ref < (SUPPORT/2) (h_b,i + h_b,j).
     They still hold every pair with r < SUPPORT h_ij while each particle k keeps
-    |x_k - x_ref,k| + (SUPPORT/2) max(0, h_k - h_ref,k) < (SUPPORT/2) skin h_ref,k:
+    |x_k - x_ref,k| + (SUPPORT/2) max(0, h_k - h_ref,k) < (SUPPORT/2) skin_k h_ref,k:
     summed over i and j, by the triangle inequality (minimum image along periodic axes).
-    x, x_ref (N, dim) m; h, h_ref (N,) m; skin a fraction of h; box (dim,) m. A non-finite entry counts.
+    x, x_ref (N, dim) m; h, h_ref (N,) m; skin (N,) each particle's skin, a fraction of its h; box (dim,) m.
+    A non-finite entry counts.
     """
     n, dim = x.shape
     bad = 0
@@ -597,56 +598,88 @@ def moved_beyond_skin(x, h, x_ref, h_ref, skin, box):
         grow = h[i] - h_ref[i]
         if not grow > 0.0:
             grow = 0.0
-        allow = HALF_SUPPORT * (skin * h_ref[i] - grow)
+        allow = HALF_SUPPORT * (skin[i] * h_ref[i] - grow)
         if not (allow > 0.0 and d2 < allow * allow):
             bad += 1
     return bad
 
 
-class VerletReference:
-    """The state (x_ref, h_ref; RZ: the mirrored particles) the reused neighbour lists were built for.
+#: a particle's skin lasts about this many steps at its speed at the build (VerletReference, `travel_steps`)
+SKIN_TRAVEL_STEPS = 8
+#: the largest skin a particle's speed gives it, a fraction of its h (the lists of a fast particle reach
+#: at most (1 + this) times its support)
+SKIN_MAX = 1.0
 
-    skin: a fraction of h (the lists reach SUPPORT (1 + skin) h_ref). `update(x, h, box)` takes a new
-    reference when a particle has used up its half of the skin (`moved_beyond_skin`) and says when
-    the lists must be built; they are always built from the reference, so a restart that restores it
-    (`set`) rebuilds the lists the uninterrupted run had.
+
+def speed_skin(skin, h, v, dt, travel_steps=SKIN_TRAVEL_STEPS, skin_max=SKIN_MAX):
+    """Each particle's skin (a fraction of its h, m): at least ``skin``, and wide enough for it to travel
+    ``travel_steps`` steps of dt (s) at its speed |v| (m/s) before it has used up its half,
+    (SUPPORT/2) skin_k h_k >= travel_steps |v_k| dt, up to ``skin_max`` (never below ``skin``).  Without
+    it one fast particle (an ejecta jet at km/s crosses the uniform skin in a step or two) rebuilt every
+    list at nearly every step: Deep Impact at cppr 4, 1 265 builds in 1 425 steps, the search 281 of 321
+    ms per step."""
+    if v is None or not dt or travel_steps <= 0:
+        return np.full(h.shape, skin)
+    speed = np.sqrt(np.sum(v * v, axis=1))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        need = travel_steps * speed * dt / (HALF_SUPPORT * h)
+    need = np.where(np.isfinite(need), need, skin)
+    return np.clip(need, skin, max(skin, skin_max))
+
+
+class VerletReference:
+    """The state (x_ref, h_ref, each particle's skin; RZ: the mirrored particles) the reused neighbour
+    lists were built for.
+
+    skin: the least skin, a fraction of h; a particle moving fast at the build gets a wider one
+    (`speed_skin`: ``travel_steps`` steps at its speed, up to SKIN_MAX; travel_steps 0: the same skin for
+    every particle).  The lists reach (SUPPORT/2) (h_b,i + h_b,j), h_b = (1 + skin_k) h_ref.
+    `update(x, h, box, v, dt)` takes a new reference when a particle has used up its half of its skin
+    (`moved_beyond_skin`) and says when the lists must be built; they are always built from the
+    reference, so a restart that restores it (`restore`) rebuilds the lists the uninterrupted run had.
     """
 
-    def __init__(self, skin, n, dim):
+    def __init__(self, skin, n, dim, travel_steps=SKIN_TRAVEL_STEPS):
         self.skin = float(skin)
+        self.travel_steps = int(travel_steps)
         self.x = np.zeros((n, dim))
         self.h = np.zeros(n)
+        self.s = np.full(n, self.skin)  # each particle's skin at the reference, a fraction of h
         self.h_build = np.zeros(n)
         self.valid = False   # a reference is recorded
         self.built = False   # the lists in the search's buffers are this reference's
         self.ghosts = None   # RZ: indices of the mirrored particles
         self.restored = False  # the reference is a restart's: its lists rebuilt, not a new build
 
-    def update(self, x, h, box):
-        """Make the reference valid for the state (x, h): a new one (x, h) when there is none or a
-        particle has used up its half of the skin; returns True when the lists must be (re)built
-        from the reference (a new one, or a restart's restored one not built yet)."""
-        if not self.valid or moved_beyond_skin(x, h, self.x, self.h, self.skin, box) > 0:
-            self.set(x, h)
+    def update(self, x, h, box, v=None, dt=0.0):
+        """Make the reference valid for the state (x, h; velocities v m/s and the step dt s set the new
+        reference's skins): a new one when there is none or a particle has used up its half of its
+        skin; returns True when the lists must be (re)built from the reference (a new one, or a
+        restart's restored one not built yet)."""
+        if not self.valid or moved_beyond_skin(x, h, self.x, self.h, self.s, box) > 0:
+            self.set(x, h, speed_skin(self.skin, h, v, dt, self.travel_steps))
             self.restored = False
         return not self.built
 
-    def restore(self, x, h):
-        """A restart's saved reference: the next lists are built from it (as the uninterrupted run had
-        them), and that rebuild is not counted as a build (RunStats.neighbour_builds stays the same)."""
-        self.set(x, h)
+    def restore(self, x, h, s=None):
+        """A restart's saved reference (s: its skins; None, a restart written before they were saved:
+        the least skin): the next lists are built from it (as the uninterrupted run had them), and that
+        rebuild is not counted as a build (RunStats.neighbour_builds stays the same)."""
+        self.set(x, h, None if s is None else np.asarray(s, float))
         self.restored = True
 
-    def set(self, x, h):
-        """Record (x, h) as the reference; its lists are still to be built."""
+    def set(self, x, h, s=None):
+        """Record (x, h) and the skins s (None: the least skin) as the reference; its lists are still
+        to be built."""
         self.x[...] = x
         self.h[...] = h
+        self.s[...] = self.skin if s is None else s
         self.valid = True
         self.built = False
 
     def build_h(self):
-        """(1 + skin) h_ref, the smoothing lengths the lists are built with (m)."""
-        np.multiply(self.h, 1.0 + self.skin, out=self.h_build)
+        """(1 + skin_k) h_ref,k, the smoothing lengths the lists are built with (m)."""
+        np.multiply(self.h, 1.0 + self.s, out=self.h_build)
         return self.h_build
 
 

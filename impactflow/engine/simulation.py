@@ -722,7 +722,7 @@ class Simulation:
         if vl is None:
             self.stats.neighbour_builds += 1
             return self._neighbour_lists(p)
-        if vl.update(p.x, p.h, self.box):
+        if vl.update(p.x, p.h, self.box, p.v, self.dt):
             self._nbr = self._neighbour_lists(p, vl.x, vl.build_h())
             vl.built = True
             self.stats.neighbour_builds += not vl.restored
@@ -736,7 +736,7 @@ class Simulation:
             ax.build(p)
             self.stats.neighbour_builds += 1
             return self._neighbour_lists(p, ax.x, ax.h)
-        if vl.update(p.x, p.h, self.box):
+        if vl.update(p.x, p.h, self.box, p.v, self.dt):
             hb = vl.build_h()
             g = ghost_indices(vl.x, hb, ax.axis)
             ne = p.n + g.size
@@ -755,17 +755,17 @@ class Simulation:
         return self._nbr
 
     def neighbour_reference(self):
-        """(x_ref, h_ref) the reused lists were built for (a restart saves them), or None."""
+        """(x_ref, h_ref, skins) the reused lists were built for (a restart saves them), or None."""
         vl = self.verlet
         if vl is None or not vl.valid:
             return None
-        return vl.x, vl.h
+        return vl.x, vl.h, vl.s
 
-    def restore_neighbour_reference(self, x, h):
-        """A restart: the next evaluation builds the lists from the saved reference, as the
-        uninterrupted run had them."""
+    def restore_neighbour_reference(self, x, h, s=None):
+        """A restart: the next evaluation builds the lists from the saved reference (s: its skins; None
+        for a restart written before they were saved), as the uninterrupted run had them."""
         if self.verlet is not None:
-            self.verlet.restore(x, h)
+            self.verlet.restore(x, h, s)
 
     def _neighbour_lists(self, p, x=None, h=None):
         """Neighbour lists of p (or of the positions x and smoothing lengths h given: RZ's extended set)."""
@@ -1062,7 +1062,7 @@ class Simulation:
             if isinstance(a, np.ndarray) and a.shape[:1] == (n,):
                 setattr(self, name, np.ascontiguousarray(a[keep]))
         if self.verlet is not None:
-            self.verlet = VerletReference(self.verlet.skin, keep.size, self.dim)
+            self.verlet = VerletReference(self.verlet.skin, keep.size, self.dim, self.verlet.travel_steps)
             self._nbr = None
 
     def merge_particles(self, labels):

@@ -11,6 +11,7 @@ from impactflow.engine.neighbours import (
     VerletReference,
     brute_force_neighbours,
     moved_beyond_skin,
+    speed_skin,
 )
 from impactflow.scene import load_scene
 from impactflow.scene.setup import build
@@ -46,7 +47,7 @@ def test_reused_list_holds_every_pair_within_support(dim, periodic):
         if periodic:
             x1[:, 0] %= 1.0
         h1 = h + grow
-        assert moved_beyond_skin(x1, h1, ref.x, ref.h, skin, box) == 0
+        assert moved_beyond_skin(x1, h1, ref.x, ref.h, ref.s, box) == 0
         assert not ref.update(x1, h1, box)  # still valid: no rebuild
         exact = brute_force_neighbours(x1, h1, box)
         missing = [(i, j) for i in range(n) for j in exact[i] if j not in lists[i]]
@@ -55,12 +56,55 @@ def test_reused_list_holds_every_pair_within_support(dim, periodic):
     # one particle beyond its half of the skin: the reference is stale, and a new one is taken
     x2 = x.copy()
     x2[7, -1] += 0.5 * SUPPORT * skin * h[7] * 1.001
-    assert moved_beyond_skin(x2, h, ref.x, ref.h, skin, box) == 1
+    assert moved_beyond_skin(x2, h, ref.x, ref.h, ref.s, box) == 1
     assert ref.update(x2, h, box) and np.array_equal(ref.x, x2)
     # h grown by the whole skin with no motion is stale too
     h3 = h.copy()
     h3[3] *= 1.0 + skin
-    assert moved_beyond_skin(x, h3, x, h, skin, box) == 1
+    assert moved_beyond_skin(x, h3, x, h, np.full(n, skin), box) == 1
+
+
+def test_speed_skin_by_hand():
+    """h = 0.1 m, dt = 1e-6 s, 8 steps: a particle at 1 km/s travels 8 mm, (SUPPORT/2) s h = 8 mm gives
+    s = 0.08 / (SUPPORT/2) (below the least skin 0.1 for the cubic kernel's SUPPORT 2: 0.1); at 10 km/s
+    0.8 / (SUPPORT/2); at 100 km/s capped at 1; at rest the least skin; no dt (the first step): uniform."""
+    h = np.full(4, 0.1)
+    v = np.array([[1e3, 0.0], [0.0, 1e4], [1e5, 0.0], [0.0, 0.0]])
+    s = speed_skin(0.1, h, v, 1e-6)
+    half = SUPPORT / 2
+    np.testing.assert_allclose(s, [max(0.1, 0.08 / half), max(0.1, min(1.0, 0.8 / half)), 1.0, 0.1])
+    assert np.array_equal(speed_skin(0.1, h, v, None), np.full(4, 0.1))
+    assert np.array_equal(speed_skin(0.1, h, v, 1e-6, travel_steps=0), np.full(4, 0.1))
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_lists_with_speed_skins_hold_every_pair_within_support(dim):
+    """A cloud where a tenth of the particles move fast: the reference gives them wide skins, and while
+    each moves up to 0.99 of its own half-skin the lists hold every pair within the support; the fast ones
+    last travel_steps steps at their speed where the least skin would last less than one."""
+    rng = np.random.default_rng(7)
+    n, skin, dt = 300, 0.1, 1e-6
+    x = rng.random((n, dim))
+    h = rng.uniform(0.05, 0.09, n)
+    v = rng.normal(size=(n, dim)) * 10.0
+    fast = rng.random(n) < 0.1
+    v[fast] *= 1000.0   # ~10 km/s: 1 cm per step, h ~ 7 cm
+    box = np.zeros(dim)
+    ref = VerletReference(skin, n, dim)
+    assert ref.update(x, h, box, v, dt)
+    assert np.all(ref.s[fast] > skin) and np.all(ref.s[~fast] == skin)
+    start, idx = NeighbourSearch().build(ref.x, ref.build_h(), box)
+    ref.built = True
+    lists = _sets(start, idx)
+    # each particle moves along its velocity for 0.99 of its own half-skin
+    allow = 0.5 * SUPPORT * ref.s * h
+    x1 = x + v / np.linalg.norm(v, axis=1)[:, None] * (0.99 * allow)[:, None]
+    assert not ref.update(x1, h, box, v, dt)
+    exact = brute_force_neighbours(x1, h, box)
+    missing = [(i, j) for i in range(n) for j in exact[i] if j not in lists[i]]
+    assert not missing, missing[:5]
+    steps_lasting = allow[fast] / (np.linalg.norm(v[fast], axis=1) * dt)
+    assert np.all(steps_lasting >= 7.99) or np.all(ref.s[fast][steps_lasting < 7.99] == 1.0)
 
 
 def test_rz_rates_with_reused_lists_equal_fresh_lists():
