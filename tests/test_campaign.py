@@ -254,6 +254,17 @@ def test_smoke_campaign_end_to_end_and_analysis_script(tmp_path):
     t_end = float(np.unique(ds["end_time"].values)[0])
     assert ds["end_time"].attrs["units"] == "s" and ds["beta_change_last_fifth"].attrs["units"] == "1"
     assert all(f"| {t_end:.3f} |" in row for row in lines[2:])
+    # the particles behind the reference's "mass faster than v_esc": above + below the surface = the total
+    done = subprocess.run([sys.executable, str(root / "analysis" / "fast_mass_origin.py"), str(out), "--v-esc", "0"],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    totals = [ln for ln in done.stdout.splitlines() if "above the surface" in ln]
+    assert len(totals) == ds["job_id"].size
+    for ln in totals:
+        total = float(ln.split("m/s: ")[1].split(" kg")[0])
+        above = float(ln.split("above the surface ")[1].split(" kg")[0])
+        below = float(ln.split("below ")[1].split(" kg")[0])
+        assert total > 0 and above + below == pytest.approx(total, rel=1e-3)
     ds.close()
 
 
