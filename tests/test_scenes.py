@@ -289,10 +289,19 @@ def test_a_run_stops_complete_once_beta_has_settled(tmp_path):
     assert b_now == pytest.approx(float(full["beta"][-1]), rel=1e-12)
     assert change[-1] == pytest.approx((b_now - b_then) / b_now, rel=1e-9, abs=1e-15)
     assert b_then > 1.0 and change[-1] > 0.0  # ejecta crossed before and during the last fifth
-    # the first output, from the SETTLING_MIN_OUTPUTS-th on, where beta changed by less than 5 % and had ejecta before
+    # the first output, from the SETTLING_MIN_OUTPUTS-th on, where beta changed by less than 5 %, had ejecta before,
+    # and the ejecta still in flight below the detection plane would add less than 5 % of beta
     from impactflow.diagnostics.ejecta import SETTLING_MIN_OUTPUTS
+    flight, beta = full["beta_in_flight"].values, full["beta"].values
     k = next(i for i in range(SETTLING_MIN_OUTPUTS, change.size) if change[i] < 0.05 and
-             1.0 + pz[ej["time"].values <= 0.8 * float(dg_seconds(full["time"])[i])].sum() / p_n > 1.0)
+             1.0 + pz[ej["time"].values <= 0.8 * float(dg_seconds(full["time"])[i])].sum() / p_n > 1.0
+             and flight[i] < 0.05 * beta[i])
+    # the in-flight condition matters here: the rule without it would have stopped earlier
+    k_old = next(i for i in range(SETTLING_MIN_OUTPUTS, change.size) if change[i] < 0.05 and
+                 1.0 + pz[ej["time"].values <= 0.8 * float(dg_seconds(full["time"])[i])].sum() / p_n > 1.0)
+    assert k > k_old and flight[k_old] >= 0.05 * beta[k_old]
+    print(f"\nsettled at output {k} (without the in-flight condition: {k_old}); in flight there "
+          f"{flight[k]:.4g}, at {k_old} {flight[k_old]:.4g}")
     assert k < change.size - 1
     early = [i for i in range(1, SETTLING_MIN_OUTPUTS) if change[i] < 0.05 and full["beta"].values[i] > 1.0]
     print(f"\nsettled at output {k}; outputs before the minimum that the 5 % rule alone would have taken: {early}")
