@@ -348,3 +348,32 @@ def test_richardson_skips_a_failed_finest_level():
     assert with_failure == pytest.approx(full, rel=1e-12)
     assert with_failure[2] == pytest.approx(2.0, rel=1e-6)
     assert all(np.isnan(richardson(h, [1.0, np.nan, np.nan, 1.1])))  # two levels: nothing
+
+
+def test_report_plots_beta_and_the_ejecta_direction_against_the_angle(tmp_path):
+    """A campaign over the impact angle gets beta_vs_angle: beta (normal, along the impact, DART) and the ejecta
+    momentum's direction against the angle, linked from report.md; the curves are campaign.nc's values."""
+    ejecting = SCENE.replace("velocity = 2000.0", "velocity = 5000.0").replace(
+        "end_time = 1.0e-4\noutput_every = 2.5e-5\nescape_velocity = 5.0",
+        "end_time = 4.0e-4\noutput_every = 4.0e-5\nescape_velocity = 1.0\nejecta_height = 0.05")
+    path = write(tmp_path, "[sweep]\nangle = [45.0, 60.0, 90.0]\n[execution]\nworkers = 2\n", scene=ejecting)
+    camp = load_campaign(path, output=tmp_path / "camp")
+    ds = sweep(camp, echo=lambda *a: None)
+    assert (ds["status"] == "ok").all() and ds["beta"].dims == ("angle",)
+    assert (ds["beta"] > 1.0).all() and np.isfinite(ds["ejecta_momentum_elevation"]).all()
+    from impactflow.campaign.report import make_report, _vs_angle
+    files = make_report(tmp_path / "camp" / "campaign.nc")
+    png = next(f for f in files if f.name == "beta_vs_angle.png")
+    assert _png(png)
+    assert "](beta_vs_angle.png)" in (tmp_path / "camp" / "report" / "report.md").read_text()
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig = _vs_angle(plt, xr.load_dataset(tmp_path / "camp" / "campaign.nc", decode_times=False), [])
+    left, right = fig.axes[0], fig.axes[1]
+    curves = {ln.get_label(): np.asarray(ln.get_ydata(), float) for ax in (left, right) for ln in ax.get_lines()}
+    for label, var in (("all: beta along the impact direction", "beta_along_impact"),
+                       ("all: elevation above the surface", "ejecta_momentum_elevation")):
+        np.testing.assert_allclose(curves[label], ds[var].values, equal_nan=True)
+    assert any(np.allclose(y, ds["beta"].values) for y in curves.values())
+    plt.close(fig)

@@ -4,6 +4,8 @@ Figures (matplotlib, Agg; legends and notes below the axes, never over the data;
 legend): beta versus distention (a curve per velocity and angle; at the finest level with the resolution
 ladder's Richardson error bar and, thinner, the change over the last fifth of the run; the point-source
 scaling estimate and the reference data where the campaign names them), ejecta mass versus distention,
+beta (surface normal, along the impact, the DART definition) and the ejecta momentum's direction against
+the impact angle where the campaign sweeps it (where the DART formula has no value, marked and named),
 M(>v)/m_projectile, beta(t) and the ejecta mass against log time (where each job settled or stopped), the
 ejecta analysis (the fitted speed power law and its mu, the back-projected launch positions, the share of
 beta - 1 by launch radius and by speed; per campaign and per job), the scaling overlay, beta against spacing
@@ -241,6 +243,62 @@ def _beta_vs_distention(plt, ds, others):
     return fig
 
 
+def _vs_angle(plt, ds, others):
+    """beta (surface normal, along the impact, the DART definition) and the net ejecta momentum's direction
+    against the impact angle, at the finest level (its Richardson error on beta where there is one).  Where
+    the DART formula has no value (beta_ejecta_direction_flag: the net ejecta momentum leans downrange) the
+    point is marked and the note under the figure names the angles."""
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4.2))
+    fine, rdims = _finest(ds, others)
+    rest = [d for d in others if d not in rdims]
+    angle = ds["angle"].values
+    flag_names = str(ds["beta_ejecta_direction_flag"].attrs.get("flag_meanings", "")).split() \
+        if "beta_ejecta_direction_flag" in ds else []
+    undefined = flag_names.index("ejecta_momentum_not_against_impact") - 1 \
+        if "ejecta_momentum_not_against_impact" in flag_names else None
+    notes = []
+    for sel in _combos(ds, rest):
+        at = {**sel, **fine}
+        label = _label(sel, ds)
+        y = ds["beta"].sel(at)
+        err = ds["beta_error"].sel(sel) if "beta_error" in ds else None
+        bar = ax.errorbar(angle, y, yerr=err, fmt="o-", capsize=3,
+                          label=f"{label}: beta (surface normal)" + ("; bar: Richardson error" if err is not None else ""))
+        colour = bar.lines[0].get_color()
+        if "beta_along_impact" in ds:
+            ax.plot(angle, ds["beta_along_impact"].sel(at), "s--", color=colour, mfc="none",
+                    label=f"{label}: beta along the impact direction")
+        if "beta_ejecta_direction" in ds:
+            ax.plot(angle, ds["beta_ejecta_direction"].sel(at), "^:", color=colour,
+                    label=f"{label}: beta_ejecta_direction (DART, Cheng et al. 2023)")
+            if undefined is not None:
+                bad = np.asarray(ds["beta_ejecta_direction_flag"].sel(at).values) == undefined
+                if bad.any():
+                    ax.plot(angle[bad], np.asarray(y.values)[bad], "x", ms=12, color="tab:red", mew=2,
+                            label=f"{label}: DART formula has no value here")
+                    notes.append(f"{label}: no DART beta at {', '.join(f'{a:g}' for a in angle[bad])} deg: the net "
+                                 "crossed-ejecta momentum leans downrange (E.U >= 0)")
+        _mark_capped(ax, ds, "angle", at)
+        for var, mark, name in (("ejecta_momentum_elevation", "o-", "elevation above the surface"),
+                                ("ejecta_momentum_azimuth", "s--", "azimuth from downrange")):
+            if var in ds:
+                ax2.plot(angle, ds[var].sel(at), mark, color=colour, mfc="none" if "s" in mark else None,
+                         label=f"{label}: {name}")
+    ax.set_xlabel("impact angle from the horizontal (deg)")
+    ax.set_ylabel("momentum transfer efficiency")
+    ax.set_title("beta versus impact angle" + (f" ({_label(fine, ds)})" if fine else ""))
+    ax2.set_xlabel("impact angle from the horizontal (deg)")
+    ax2.set_ylabel("net ejecta momentum direction (deg)")
+    ax2.set_title("ejecta momentum direction (0 azimuth: downrange, 180: uprange)")
+    leg = _legend_below(ax)
+    _legend_below(ax2)
+    if notes:
+        fig.canvas.draw()
+        box = (leg.get_window_extent() if leg else ax.get_tightbbox()).transformed(fig.transFigure.inverted())
+        fig.text(0.3, box.y0 - 0.02, "\n".join(notes), fontsize=7, wrap=True, ha="center", va="top", color="tab:red")
+    return fig
+
+
 def _time_series(plt, ds, var, ylabel, title):
     """`var` (beta_t or ejecta_mass_t) against log time in ms: where each job settled (filled circle) or
     stopped at its cap (x)."""
@@ -425,6 +483,9 @@ def make_report(source, outdir=None):
             ax.set_yscale("log")
         _legend_below(ax, ncol=2)
         figs.append(("ejecta mass versus distention", save(fig, "ejecta_vs_distention")))
+    if "angle" in ds["beta"].dims and ds["angle"].size > 1:
+        figs.append(("beta and the ejecta direction versus impact angle",
+                     save(_vs_angle(plt, ds, _series_dims(ds, "angle")), "beta_vs_angle")))
     fig, ax = plt.subplots(figsize=(6, 4.2))
     m_p = _projectile_mass(ds, folder)
     for sel in _combos(ds, point_dims):
