@@ -361,7 +361,7 @@ def test_report_plots_beta_and_the_ejecta_direction_against_the_angle(tmp_path):
     ds = sweep(camp, echo=lambda *a: None)
     assert (ds["status"] == "ok").all() and ds["beta"].dims == ("angle",)
     assert (ds["beta"] > 1.0).all() and np.isfinite(ds["ejecta_momentum_elevation"]).all()
-    from impactflow.campaign.report import make_report, _vs_angle
+    from impactflow.campaign.report import _vs_angle, make_report
     files = make_report(tmp_path / "camp" / "campaign.nc")
     png = next(f for f in files if f.name == "beta_vs_angle.png")
     assert _png(png)

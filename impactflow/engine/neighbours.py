@@ -607,8 +607,9 @@ def moved_beyond_skin(x, h, x_ref, h_ref, skin, box):
 #: a particle's skin lasts about this many steps at its speed at the build (VerletReference, `travel_steps`)
 SKIN_TRAVEL_STEPS = 8
 #: the largest skin a particle's speed gives it, a fraction of its h (the lists of a fast particle reach
-#: at most (1 + this) times its support)
-SKIN_MAX = 1.0
+#: at most (1 + this) times its support).  Measured (docs/performance.md): 2 takes 1.4-1.6x the steps of 1 per
+#: wall second in Deep Impact's jet phase at cppr 4, 4 fewer again; 0.5 fewer still
+SKIN_MAX = 2.0
 
 
 def speed_skin(skin, h, v, dt, travel_steps=SKIN_TRAVEL_STEPS, skin_max=SKIN_MAX):

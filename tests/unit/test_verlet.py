@@ -67,12 +67,16 @@ def test_reused_list_holds_every_pair_within_support(dim, periodic):
 def test_speed_skin_by_hand():
     """h = 0.1 m, dt = 1e-6 s, 8 steps: a particle at 1 km/s travels 8 mm, (SUPPORT/2) s h = 8 mm gives
     s = 0.08 / (SUPPORT/2) (below the least skin 0.1 for the cubic kernel's SUPPORT 2: 0.1); at 10 km/s
-    0.8 / (SUPPORT/2); at 100 km/s capped at 1; at rest the least skin; no dt (the first step): uniform."""
+    0.8 / (SUPPORT/2); at 100 km/s capped at SKIN_MAX (2); at rest the least skin; no dt (the first step):
+    uniform."""
+    from impactflow.engine.neighbours import SKIN_MAX
+    assert SKIN_MAX == 2.0
     h = np.full(4, 0.1)
     v = np.array([[1e3, 0.0], [0.0, 1e4], [1e5, 0.0], [0.0, 0.0]])
     s = speed_skin(0.1, h, v, 1e-6)
     half = SUPPORT / 2
-    np.testing.assert_allclose(s, [max(0.1, 0.08 / half), max(0.1, min(1.0, 0.8 / half)), 1.0, 0.1])
+    np.testing.assert_allclose(s, [max(0.1, 0.08 / half), max(0.1, min(2.0, 0.8 / half)), 2.0, 0.1])
+    assert speed_skin(0.1, h, v, 1e-6, skin_max=1.0)[2] == 1.0
     assert np.array_equal(speed_skin(0.1, h, v, None), np.full(4, 0.1))
     assert np.array_equal(speed_skin(0.1, h, v, 1e-6, travel_steps=0), np.full(4, 0.1))
 
@@ -104,7 +108,7 @@ def test_lists_with_speed_skins_hold_every_pair_within_support(dim):
     missing = [(i, j) for i in range(n) for j in exact[i] if j not in lists[i]]
     assert not missing, missing[:5]
     steps_lasting = allow[fast] / (np.linalg.norm(v[fast], axis=1) * dt)
-    assert np.all(steps_lasting >= 7.99) or np.all(ref.s[fast][steps_lasting < 7.99] == 1.0)
+    assert np.all(steps_lasting >= 7.99) or np.all(ref.s[fast][steps_lasting < 7.99] == 2.0)
 
 
 def test_rz_rates_with_reused_lists_equal_fresh_lists():
