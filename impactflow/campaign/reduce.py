@@ -232,7 +232,8 @@ def _add_richardson(ds, camp, rdim, finished, settled):
 
     Relative spacing of a level: N^(-1/d) for target_particles, 1/cppr for projectile_cppr.
     Writes beta_extrapolated, beta_error (|extrapolated - finest|), beta_order (observed order;
-    NaN where the three finest levels are not monotone) and the same for ejecta_mass, from the
+    NaN where the three finest levels are not monotone) and the same for ejecta_mass and
+    ejecta_mass_instantaneous (the reference's measure, for its comparison's error bar), from the
     levels whose job ran to its end (``finished``: status ok); beta_levels_settled counts the
     levels used whose beta settled (``settled``).
     """
@@ -253,7 +254,10 @@ def _add_richardson(ds, camp, rdim, finished, settled):
         used[idx] = int(ok_settled[idx][finest].sum()) if len(finest) == 3 else 0
     ds["beta_levels_settled"] = (other, used, {"units": "1", "long_name": "how many of the three levels behind "
                                                "beta_extrapolated had a settled beta (beta_settled; 3: all)"})
-    for var in ("beta", "ejecta_mass"):
+    # ejecta_mass_instantaneous: the reference's measure (v_z >= v_esc now), so that its comparison has an error bar
+    for var in ("beta", "ejecta_mass", "ejecta_mass_instantaneous"):
+        if var not in ds:
+            continue
         da = ds[var].where(xr.DataArray(finished, dims=dims))
         moved = da.transpose(*other, rdim).values
         ext = np.full(moved.shape[:-1], np.nan)
