@@ -32,7 +32,8 @@ def _load(folder):
                    spacing=float(s.attrs["spacing"]), steps=int(s.attrs["steps"]),
                    wall=float(s.attrs["wall_time_s"]), mass=float(s.attrs["projectile_mass"]),
                    speed=float(s.attrs["impact_speed"]), particles=int(s.attrs["particles"]),
-                   v_esc=float(s.attrs["escape_velocity"]))
+                   v_esc=float(s.attrs["escape_velocity"]),
+                   in_flight=s["beta_in_flight"].values.copy() if "beta_in_flight" in s else None)
     with xr.open_dataset(folder / "ejecta.nc", decode_times=False) as e:
         names = list(e.data_vars)
         horiz = [k for k in ("r", "x") if k in names][0]
@@ -49,10 +50,13 @@ def beta_at(run, t):
 
 
 def settled_at(run, tolerance):
-    """(t, beta) of the first output where the 1 % rule holds, or (nan, nan)."""
+    """(t, beta) of the first output where the run's settling rule holds (diagnostics.beta_settled: the change over
+    the last fifth, the least number of outputs, and the ejecta in flight where summary.nc has them), or (nan, nan)."""
+    flight = run.get("in_flight")
     for k in range(run["t"].size):
         then = np.interp(0.8 * run["t"][k], run["t"], run["beta"])
-        if beta_settled(then, run["change"][k], tolerance):
+        extra = {} if flight is None else dict(in_flight=float(flight[k]), beta_now=float(run["beta"][k]))
+        if beta_settled(then, run["change"][k], tolerance, outputs=k, **extra):
             return float(run["t"][k]), float(run["beta"][k])
     return float("nan"), float("nan")
 

@@ -361,7 +361,7 @@ def run_scene_bench(scene_file, overrides=(), steps=200, echo=print, ceiling=Tru
          + ", ".join(f"{k} {1e3 * v:.3f} ms ({100 * v / mean_step:.0f} %)" for k, v in split.items())
          + f", other {1e3 * (mean_step - sum(split.values())):.3f} ms")
     pps_loops = pairs_step / split["pair_loops"] if split["pair_loops"] > 0 else math.nan
-    echo(f"# neighbour lists built {builds:.3g} times per step (Verlet skin {sim.ph.neighbour_skin:g} h); "
+    echo(f"# neighbour lists built {builds:.3g} times per step (Verlet skin at least {sim.ph.neighbour_skin:g} h); "
          f"{100 * within:.0f} % of the list entries interact at the last step (the rest is the skin)")
     echo(f"# {pairs_step:.4g} list entries per step (RZ: mirror images included), {pps:.4g} pairs/s of the whole step; "
          f"1-thread force-loop ceiling {ceil:.4g} pairs/s: {pps / ceil:.3f} of it (the pair loops alone: "

@@ -85,10 +85,10 @@ SUMMARY_VARIABLES = {
                                         "Jutzi 2007 section 4.2; 2-D: kg per m of depth)"),
     "ejecta_mass_cumulative": ("kg", "cumulative ejecta mass M(>v): crossed mass with crossing speed >= "
                                      "ejecta_velocity"),
-    "beta_in_flight": ("1", "ejecta on their way, not yet booked: the outward momentum of the material between "
-                            "the pre-impact surface and the detection surface that has not crossed it and moves "
-                            "outward at escape velocity or faster, over p_proj,n; beta + beta_in_flight bounds the "
-                            "crossed beta from above while the flow coasts (run.beta_tolerance waits until it is "
+    "beta_in_flight": ("1", "ejecta on their way, not yet booked: the z momentum of the material between the "
+                            "pre-impact surface and the detection surface that has not crossed it, moves outward "
+                            "and is as fast as a crossing must be to count (escape speed), over p_proj,n; material "
+                            "still below the surface is not in it (run.beta_tolerance waits until it is "
                             "below the tolerance x beta)"),
     "beta_change_last_fifth": ("1", "relative change of beta over the last fifth of the run so far, "
                                     "(beta(t) - beta(0.8 t)) / beta(t) (run.beta_tolerance stops on it)"),

@@ -60,9 +60,9 @@ FINAL_VARIABLES = {
     "momentum_error": ("1", "relative error of the total momentum"),
     "energy_error": ("1", "relative error of the total energy"),
     "impact_spacing": ("m", "the target's particle spacing at the impact point"),
-    "beta_in_flight": ("1", "ejecta on their way at the end, not yet booked: outward momentum of the uncrossed "
-                            "material between the surface and the detection surface moving outward at escape "
-                            "velocity or faster, over p_proj,n (beta + beta_in_flight bounds beta from above)"),
+    "beta_in_flight": ("1", "ejecta on their way at the end, not yet booked: z momentum of the uncrossed material "
+                            "between the surface and the detection surface moving outward at escape speed or "
+                            "faster, over p_proj,n (material still below the surface is not in it)"),
     "beta_change_last_fifth": ("1", "relative change of beta over the last fifth of the run, "
                                     "(beta(t_end) - beta(0.8 t_end)) / beta(t_end)"),
     "end_time": ("s", "simulated time the job reached (earlier than run.end_time when beta settled, "

@@ -197,13 +197,16 @@ class EjectaDetector:
         return fate
 
     def in_flight(self, x, v, m, v_esc):
-        """(outward momentum kg m/s, mass kg) of the ejecta still on their way: the particles that have not
-        crossed the detection surface, lie between the pre-impact surface and it, and move outward at
-        v_esc (m/s) or faster.  Whole-body values (mass_factor).  They cross next unless something stops
-        them, so beta + this momentum / p_proj,n bounds the crossed beta from above while the flow coasts."""
+        """(momentum kg m/s along z, the component beta books, and mass kg) of the ejecta on their way: the
+        particles that have not crossed the detection surface, lie between the pre-impact surface and it,
+        move outward, and are as fast as a crossing must be to count (speed >= v_esc, m/s).  Whole-body
+        values (mass_factor).  They cross next unless something stops them; material still below the
+        surface (rising out of the crater bowl) is not counted, so this is what is already on its way, not
+        a bound on what is still to come."""
         level, vout = self._level(x, v)
-        sel = (self.state != self.CROSSED) & (level >= 0.0) & (level < self.height) & (vout >= v_esc)
-        return self.mass_factor * float(np.sum(m[sel] * vout[sel])), self.mass_factor * float(np.sum(m[sel]))
+        speed = np.sqrt(np.sum(v * v, axis=1))
+        sel = (self.state != self.CROSSED) & (level >= 0.0) & (level < self.height) & (vout > 0.0) & (speed >= v_esc)
+        return self.mass_factor * float(np.sum(m[sel] * v[sel, -1])), self.mass_factor * float(np.sum(m[sel]))
 
     def ejecta(self, v_esc):
         """Mask over the crossings: speed at crossing >= v_esc (m/s)."""

@@ -554,12 +554,14 @@ def bytes_per_particle(s, n=None):
     b += d * f8 + f8                       # x0 (the crater diagnostics), h_cap (graded spacing)
     b += 8 + 3 * f8 + f8 + f8 + 4          # neighbour search: order, xs (3-D), hs, start, nrev
     # the lists reach (1 + skin) of the support where they are reused (physics.neighbour_skin), and keep the
-    # state they were built for (x_ref, h_ref, h at the build: engine.neighbours.VerletReference)
+    # state they were built for (x_ref, h_ref, h at the build, each particle's skin:
+    # engine.neighbours.VerletReference).  A fast particle's skin is wider (speed_skin, up to SKIN_MAX = 2 h):
+    # its list holds up to ((1 + 2) / (1 + skin))^d more entries; the estimate counts the least skin
     from ..engine.neighbour_defaults import DEFAULT_NEIGHBOUR_SKIN
     skin = s["physics"].get("neighbour_skin")
     skin = DEFAULT_NEIGHBOUR_SKIN if skin is None else skin
     if skin > 0:
-        b += (d + 2) * f8
+        b += (d + 3) * f8
     support = 2.0 * s["resolution"]["hdx"] * (1.0 + skin)
     neighbours = (4.0 / 3.0 * math.pi if d == 3 else math.pi) * _count(support, 1.0, d)
     if n is not None:

@@ -244,8 +244,9 @@ SCHEMA = {
         "soft_eos_sound_speed": Key(float, None, "m/s", "the lowest sound speed of any soft-EOS stage (default 100 m/s); "
                                     "at least 10 x sqrt(Y/rho0) of the target's strength at zero pressure",
                                     check="positive"),
-        "neighbour_skin": Key(float, None, "-", f"Verlet skin, a fraction of h: neighbour lists reach 2 (1 + skin) h and "
-                              f"are reused until a particle has moved half the skin; 0: rebuilt at every rate "
+        "neighbour_skin": Key(float, None, "-", f"Verlet skin, a fraction of h: neighbour lists reach at least 2 (1 + skin) h (a "
+                              f"fast particle's skin is wider, up to 2 h: engine.neighbours.speed_skin) and are reused "
+                              f"until a particle has moved half its skin; 0: rebuilt at every rate "
                               f"evaluation (unset: {DEFAULT_NEIGHBOUR_SKIN:g})", check="nonnegative"),
     },
 }

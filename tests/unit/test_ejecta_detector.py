@@ -124,7 +124,8 @@ def test_beta_change_over_the_last_fifth_by_hand():
 def test_in_flight_momentum_by_hand():
     """Plane at z = 1 m, v_esc = 1 m/s, a half domain (mass_factor 2).  In flight: particle 1 (2 kg, z = 0.5,
     v_z = 3) and 3 (4 kg, z = 0, v_z = 1, on the surface and at v_esc exactly): 2 x (2 x 3 + 4 x 1) = 20 kg m/s,
-    mass 2 x 6 = 12 kg.  Not: 0 (below the surface), 2 (too slow), 4 (above the plane: crossed), 5 (falling)."""
+    mass 2 x 6 = 12 kg.  Not: 0 (below the surface), 2 (too slow), 4 (above the plane: crossed), 5 (falling).
+    The test is a crossing's: speed >= v_esc while moving outward; the momentum, beta's: m v_z."""
     det = dg.EjectaDetector(6, 2, height=1.0, mass_factor=2.0)
     m = np.array([1.0, 2.0, 3.0, 4.0, 5.0, 6.0])
     x = np.array([[0.0, -0.5], [0.0, -0.2], [0.0, 0.2], [0.0, -0.1], [0.0, 0.5], [0.0, 0.5]])
@@ -139,6 +140,10 @@ def test_in_flight_momentum_by_hand():
     x[4, 1], v[4, 1] = 0.9, 1.5
     det.update(x, v, m, 2e-3)
     assert det.in_flight(x, v, m, 1.0)[0] == pytest.approx(20.0)
+    # as a crossing counts: speed >= v_esc, and its z momentum: particle 2 moving obliquely at (3, 0.5) m/s
+    # (speed 3.04 >= 1, v_z 0.5 < 1) counts 2 x 3 x 0.5 = 3 more, and 12 + 6 = 18 kg
+    v[2] = [3.0, 0.5]
+    assert det.in_flight(x, v, m, 1.0) == (pytest.approx(23.0), pytest.approx(18.0))
 
 
 def test_settled_waits_for_the_ejecta_in_flight():
