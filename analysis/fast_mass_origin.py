@@ -15,31 +15,40 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from impactflow.diagnostics import ejecta_mask
+
 HEIGHTS = (-np.inf, -2.0, -0.5, 0.0, 0.5, 2.0, np.inf)
 RADII = (0.0, 2.0, 5.0, 10.0, 15.0, np.inf)
+
+
+def snapshot_state(path):
+    """(time s, whole-body masses kg, height above the pre-impact surface m, distance from the impact axis m,
+    velocities (N, d) m/s with the vertical last) of a particle snapshot: a half domain's (symmetry = mirror_y)
+    masses count twice; 3-D (x, y, z), RZ (r, z) or 2-D plane strain (x, y, y up)."""
+    d = xr.open_dataset(path)
+    factor = 2.0 if d.attrs.get("symmetry") == "mirror_y" else 1.0
+    axes = [a for a in ("x", "y", "z") if a in d.coords] if "r" not in d.coords else ["r", "z"]
+    v = np.stack([d[f"v_{a}"].values for a in axes], axis=1)
+    up = d[axes[-1]].values
+    r = np.hypot(*(d[a].values for a in axes[:-1])) if len(axes) == 3 else np.abs(d[axes[0]].values)
+    return float(d.attrs.get("time", np.nan)), factor * d.m.values, up, r, v
 
 
 def fast_mass(run, v_esc=None, snapshot=-1):
     """dict: time (s), v_esc, total, above, below (kg) and the bands (label, kg, mean v_z m/s, count)."""
     run = Path(run)
     snaps = sorted((run / "snapshots").glob("snap_*.nc"))
-    d = xr.open_dataset(snaps[snapshot])
-    factor = 2.0 if d.attrs.get("symmetry") == "mirror_y" else 1.0
+    time, m, z, r, v = snapshot_state(snaps[snapshot])
     if v_esc is None:
         v_esc = float(xr.open_dataset(run / "ejecta.nc").attrs["escape_velocity"])
-    m = factor * d.m.values
-    if "z" in d.coords:  # 3-D (x, y, z) or RZ (r, z)
-        z, vz = d.z.values, d.v_z.values
-        r = d.r.values if "r" in d.coords else np.hypot(d.x.values, d.y.values)
-    else:  # 2-D plane strain (x, y): y is up
-        z, vz, r = d.y.values, d.v_y.values, np.abs(d.x.values)
-    fast = vz >= v_esc
+    vz = v[:, -1]
+    fast = ejecta_mask(v, v_esc)
 
     def band(sel):
         s = fast & sel
         return float(m[s].sum()), float(np.average(vz[s], weights=m[s])) if s.any() else 0.0, int(s.sum())
 
-    out = dict(time=float(d.attrs.get("time", np.nan)), v_esc=v_esc, total=float(m[fast].sum()),
+    out = dict(time=time, v_esc=v_esc, total=float(m[fast].sum()),
                above=band(z >= 0.0)[0], below=band(z < 0.0)[0], heights=[], radii=[])
     for lo, hi in zip(HEIGHTS[:-1], HEIGHTS[1:]):
         out["heights"].append((f"z {lo:g}..{hi:g}", *band((z >= lo) & (z < hi))))

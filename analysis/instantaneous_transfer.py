@@ -12,28 +12,33 @@ output (`run.snapshot_every = 1`).  A half domain (symmetry = mirror_y) counts t
 """
 import argparse
 import json
+import sys
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
 
+from impactflow.diagnostics import ejecta_mass, momentum_transfer
+
+sys.path.insert(0, str(Path(__file__).parent))
+from fast_mass_origin import snapshot_state  # noqa: E402  (the same snapshot reading, beside this script)
+
 
 def series(run, thresholds):
-    """(times s, P_trans (n_t, n_v), mass kg (n_t, n_v)) from the run's snapshots."""
+    """(times s, P_trans (n_t, n_v), mass kg (n_t, n_v)) from the run's snapshots: diagnostics.momentum_transfer
+    and ejecta_mass (the summary's beta_instantaneous and ejecta_mass_instantaneous) at each threshold."""
     run = Path(run)
     s = xr.open_dataset(run / "summary.nc")
-    scene = json.loads(s.attrs["scene"])
-    angle = np.radians(float(scene["projectile"]["angle"]))
-    p_normal = float(s.attrs["projectile_mass"]) * float(s.attrs["impact_speed"]) * np.sin(angle)
+    angle = np.radians(float(json.loads(s.attrs["scene"])["projectile"]["angle"]))
+    p_proj = float(s.attrs["projectile_mass"]) * float(s.attrs["impact_speed"])
     times, p_out, m_out = [], [], []
     for f in sorted((run / "snapshots").glob("snap_*.nc")):
-        d = xr.open_dataset(f)
-        factor = 2.0 if d.attrs.get("symmetry") == "mirror_y" else 1.0
-        vz = d.v_z.values if "v_z" in d else d.v_y.values
-        m = factor * d.m.values
-        times.append(float(d.attrs["time"]))
-        p_out.append([1.0 + float(np.sum((m * vz)[vz >= v])) / p_normal for v in thresholds])
-        m_out.append([float(np.sum(m[vz >= v])) for v in thresholds])
+        t, m, _, _, v = snapshot_state(f)
+        direction = np.zeros(v.shape[1])
+        direction[0], direction[-1] = np.cos(angle), -np.sin(angle)  # incoming: downrange and down
+        times.append(t)
+        p_out.append([momentum_transfer(m, v, u, p_proj, direction)[0] for u in thresholds])
+        m_out.append([ejecta_mass(m, v, u) for u in thresholds])
     return np.array(times), np.array(p_out), np.array(m_out)
 
 

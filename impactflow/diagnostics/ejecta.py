@@ -365,7 +365,7 @@ def beta_settled(beta_then, change, tolerance, outputs=None, in_flight=0.0, beta
     (beta_then > 1, so that a run is not 'settled' before its ejecta arrive), the run has made at
     least SETTLING_MIN_OUTPUTS outputs (``outputs``, None: not checked), the relative change over
     the last fraction is below tolerance (a fraction, e.g. 0.01), and the ejecta still in flight
-    below the detection surface (``in_flight``, their outward momentum over p_proj,n,
+    below the detection surface (``in_flight``, their z momentum over p_proj,n,
     `EjectaDetector.in_flight`) would add less than tolerance x beta (``beta_now``; None: not
     checked).  Without the last condition a run "settled" between two arrivals of slow, massive
     rings: issue 33's momentum transfer at alpha_0 = 1 at 0.18 s with beta 4.17 and 0.46 in flight,
