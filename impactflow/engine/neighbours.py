@@ -47,8 +47,13 @@ CELL_FRACTION = 0.5
 # The second grid is used only where those particles' rows of the median grid outnumber the others'
 # COARSE_ROW_RATIO times: deep_impact.toml at t = 0 has a ratio of 11 at cppr 2, where the second grid cost
 # 8 % more per step (35.8-36.8 -> 39.3-39.7 ms), 28 at cppr 2.83 (56.6 -> 59.3 ms), 46 at cppr 4 (547 -> 97-116 ms)
+# Where the median grid is too large for the dense table (binary search per scanned row, about 3x a dense row's
+# cost), the second grid pays at a lower ratio: the oblique scene (campaigns/oblique_scene.toml) at cppr 5.66 in
+# 3-D, mirrored (44 089 particles, 1.1e7 cells), has a ratio of 34 and took 1 627 ms per build on the median grid
+# against 296 ms on two (2026-12-25, 1 thread; the search was 386 of 575 ms per step)
 COARSE_REACH_CELLS = 2
 COARSE_ROW_RATIO = 35.0
+COARSE_ROW_RATIO_SPARSE = 12.0
 HALF_SUPPORT = 0.5 * SUPPORT
 # slots past the lists' end where the branch-free fill pass drops rejected candidates
 # (one per thread, thread id modulo this)
@@ -457,6 +462,18 @@ def _count_total(start, nrev):
     return r
 
 
+def _is_dense(ncell, n):
+    """Whether a grid of ncell cells (per axis) for n particles gets the dense key -> cell table."""
+    return int(ncell[0] * ncell[1] * ncell[2]) <= max(DENSE_CELLS_PER_PARTICLE * n, DENSE_CELLS_ALWAYS)
+
+
+def use_second_grid(rows_big, rows_small, dense):
+    """Whether the large-reach particles scan a second, coarser grid: their rows of the median grid (rows_big)
+    outnumber the others' (rows_small) more than COARSE_ROW_RATIO times, or COARSE_ROW_RATIO_SPARSE times where the
+    median grid is searched by binary search (dense False), each row then costing about 3x."""
+    return rows_big > (COARSE_ROW_RATIO if dense else COARSE_ROW_RATIO_SPARSE) * rows_small
+
+
 class NeighbourSearch:
     """Neighbour lists rebuilt at every rate evaluation into buffers kept between builds.
 
@@ -489,7 +506,7 @@ class NeighbourSearch:
         n = x.shape[0]
         _cell_keys(x, box, origin, side, ncell, keys)
         total_cells = int(ncell[0] * ncell[1] * ncell[2])
-        if total_cells <= max(DENSE_CELLS_PER_PARTICLE * n, DENSE_CELLS_ALWAYS):
+        if _is_dense(ncell, n):
             if first_buf.size < total_cells + 1:
                 first_buf = np.empty(int(1.25 * total_cells) + 1, np.int32)
             first = first_buf[:total_cells + 1]
@@ -533,7 +550,8 @@ class NeighbourSearch:
             big = level.view(np.bool_)
             # only where their rows of the median grid outnumber the others' COARSE_ROW_RATIO times
             rows = (2.0 * np.ceil(SUPPORT * h / float(side.min())) + 1.0) ** 2
-            if big.any() and rows[big].sum() <= COARSE_ROW_RATIO * rows[~big].sum():
+            if big.any() and not use_second_grid(float(rows[big].sum()), float(rows[~big].sum()),
+                                                 _is_dense(ncell, n)):
                 level[:] = 0
             if level.any():
                 self._ensure_coarse(n)

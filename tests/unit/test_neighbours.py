@@ -135,3 +135,36 @@ def test_graded_3d_lists_with_two_cell_levels_equal_brute_force(periodic):
         assert len(found) == len(set(found)), "duplicate neighbour"
         assert set(found) == ref[i], f"particle {i}"
     assert idx.size > 10 * x.shape[0]
+
+
+def test_second_grid_rule_by_hand():
+    from impactflow.engine.neighbours import COARSE_ROW_RATIO, COARSE_ROW_RATIO_SPARSE, use_second_grid
+    assert (COARSE_ROW_RATIO, COARSE_ROW_RATIO_SPARSE) == (35.0, 12.0)
+    # 34x the small particles' rows: one grid where it is dense, two where it is searched by bisection
+    assert not use_second_grid(34.0e4, 1.0e4, dense=True)
+    assert use_second_grid(34.0e4, 1.0e4, dense=False)
+    assert use_second_grid(36.0e4, 1.0e4, dense=True)
+    assert not use_second_grid(11.0e4, 1.0e4, dense=False)
+
+
+def test_sparse_median_grid_takes_the_second_grid_and_equals_brute_force():
+    """A median grid too large for the dense table (fine particles 1e-3 m apart in a 1 m cloud) and large-reach
+    particles with 12-35x the small ones' rows: the second grid serves them, and the lists are brute force's."""
+    from impactflow.engine.neighbours import COARSE_REACH_CELLS, SUPPORT, NeighbourSearch, _cell_grid, _is_dense
+    rng = np.random.default_rng(3)
+    fine = rng.random((1500, 3)) * 0.04 + 0.48
+    outer = rng.random((90, 3))
+    x = np.concatenate([fine, outer, [[0.0, 0.0, 0.0], [1.0, 1.0, 1.0]]])
+    h = np.concatenate([np.full(1500, 0.002), rng.uniform(0.03, 0.05, 90), [0.002, 0.002]])
+    box = np.zeros(3)
+    _, side, ncell = _cell_grid(x, h, box)
+    assert not _is_dense(ncell, len(h))
+    big = SUPPORT * h > COARSE_REACH_CELLS * side.min()
+    rows = (2.0 * np.ceil(SUPPORT * h / side.min()) + 1.0) ** 2
+    assert 12.0 < rows[big].sum() / rows[~big].sum() < 35.0
+    search = NeighbourSearch()
+    start, idx = search.build(x, h, box)
+    assert search.level.any()  # the second grid was used
+    ref = brute_force_neighbours(x, h, box)
+    for i in range(x.shape[0]):
+        assert sorted(idx[start[i]:start[i + 1]].tolist()) == sorted(ref[i]), f"particle {i}"
