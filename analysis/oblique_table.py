@@ -19,8 +19,10 @@ Printed, per alpha_0:
    own material (campaign.nc beta_projectile_ejecta: its rebound, which point-source scaling does not describe)
    and the target's ejecta slower than 100 m/s, 100-300 m/s and faster, each over the normal momentum
    M U sin(theta), and the target's slow part against 90 degrees;
-4. with --rz: each RZ run (an `impactflow run` folder of the same scene with run.dimension = 'rz') against the
-   3-D 90-degree job at its projectile_cppr and alpha_0: beta, ejecta mass, crater, time reached, wall time.
+4. with --rz (and --three-d): the 90-degree ladders per alpha_0, 3-D (the campaign's jobs and further 3-D runs of
+   the scene) beside RZ (`impactflow run` folders of the same scene with run.dimension = 'rz'), RZ against 3-D where
+   the cppr matches, and each against iSALE-2D's beta for the scene's cohesion (--peer, default
+   campaigns/reference/raducan2019_isale_beta.csv: Raducan et al. 2019, 40 cells per projectile radius).
 """
 import argparse
 import json
@@ -149,34 +151,81 @@ def origin(ds, folder):
                   + f" | {ratio} |")
 
 
-def against_rz(ds, runs):
-    print("\n## 90 degrees: 3-D (half domain) against RZ at matched resolution\n")
-    print("| alpha_0 | cppr | beta 3-D | beta RZ | RZ / 3-D - 1 | ejecta 3-D (kg) | ejecta RZ (kg) | reached 3-D / RZ (s) "
-          "| wall 3-D / RZ (s) |")
-    print("|---|---|---|---|---|---|---|---|---|")
-    for run in runs:
-        with xr.open_dataset(Path(run) / "summary.nc", decode_times=False) as s:
-            cppr = float(s.attrs["projectile_cppr"])
-            a0 = float(json.loads(str(s.attrs["scene"]))["target"]["alpha0"])
-            beta, mass, t, wall = (float(s["beta"][-1]), float(s["ejecta_mass"][-1]), float(s["time"][-1]),
-                                   float(s.attrs["wall_time_s"]))
-        pt = ds.sel(alpha0=a0, angle=90.0).sel(projectile_cppr=cppr, method="nearest")
-        b3 = float(pt["beta"])
-        print(f"| {a0:g} | {cppr:g} | {b3:.4f} | {beta:.4f} | {beta / b3 - 1:+.2%} | {float(pt['ejecta_mass']):.4g} | "
-              f"{mass:.4g} | {float(pt['end_time']):.3f} / {t:.3f} | {float(pt['wall_time']):.0f} / {wall:.0f} |")
+def _run_figures(run):
+    """(alpha_0, cppr, beta, ejecta kg, time reached s, wall s, cohesion Pa) of one `impactflow run` folder."""
+    with xr.open_dataset(Path(run) / "summary.nc", decode_times=False) as s:
+        scene = json.loads(str(s.attrs["scene"]))
+        return (float(scene["target"]["alpha0"]), float(s.attrs["projectile_cppr"]), float(s["beta"][-1]),
+                float(s["ejecta_mass"][-1]), float(s["time"][-1]), float(s.attrs["wall_time_s"]),
+                float(scene["target"].get("cohesion", float("nan"))))
+
+
+def _peer_beta(path, alpha0, cohesion):
+    """iSALE-2D's beta (campaigns/reference/raducan2019_isale_beta.csv) at (alpha_0, cohesion Pa); NaN if absent."""
+    import pandas as pd
+    if path is None or not Path(path).is_file():
+        return float("nan")
+    ref = pd.read_csv(path, comment="#")
+    row = ref[np.isclose(ref["alpha0"], alpha0) & np.isclose(ref["cohesion"], cohesion)]
+    return float(row["beta"].iloc[0]) if len(row) else float("nan")
+
+
+def _num(x):
+    return f"{x:.4f}" if np.isfinite(x) else "-"
+
+
+def _rel(x, ref):
+    return f"{x / ref - 1:+.1%}" if np.isfinite(x) and np.isfinite(ref) else "-"
+
+
+def against_rz(ds, rz_runs, three_d_runs=(), peer_csv=None):
+    """90 degrees, per alpha_0: the 3-D ladder (the campaign's jobs and any further 3-D runs of the scene) beside the
+    RZ ladder, RZ against 3-D only where the cppr matches (within 1 %), and both against iSALE-2D's beta for the
+    scene's cohesion (40 cells per projectile radius, epsilon-alpha: Raducan et al. 2019)."""
+    print("\n## 90 degrees: the 3-D (half domain) and RZ ladders, against each other and against iSALE-2D\n")
+    ladders = {}  # alpha0 -> cppr -> {"3d": beta, "rz": beta}
+    cohesion = float("nan")
+    for a0 in ds["alpha0"].values:
+        for c in ds["projectile_cppr"].values:
+            pt = ds.sel(alpha0=a0, angle=90.0, projectile_cppr=c)
+            if str(pt["status"].values) == "ok":
+                ladders.setdefault(float(a0), {}).setdefault(float(c), {})["3d"] = float(pt["beta"])
+    for kind, runs in (("3d", three_d_runs), ("rz", rz_runs)):
+        for run in runs:
+            a0, c, beta, _, _, _, coh = _run_figures(run)
+            ladders.setdefault(a0, {}).setdefault(c, {})[kind] = beta
+            cohesion = coh if np.isfinite(coh) else cohesion
+    print(f"(target cohesion {cohesion:g} Pa; iSALE-2D's beta from {peer_csv})\n")
+    print("| alpha_0 | cppr | beta 3-D | beta RZ | RZ / 3-D - 1 | 3-D / iSALE-2D - 1 | RZ / iSALE-2D - 1 |")
+    print("|---|---|---|---|---|---|---|")
+    peers = []
+    for a0 in sorted(ladders):
+        peer = _peer_beta(peer_csv, a0, cohesion)
+        for c in sorted(ladders[a0]):
+            b3, brz = ladders[a0][c].get("3d", np.nan), ladders[a0][c].get("rz", np.nan)
+            print(f"| {a0:g} | {c:g} | {_num(b3)} | {_num(brz)} | {_rel(brz, b3)} | {_rel(b3, peer)} | "
+                  f"{_rel(brz, peer)} |")
+        peers.append(f"alpha_0 = {a0:g}: {_num(peer)}")
+    print("\niSALE-2D (40 cells per projectile radius, epsilon-alpha porosity): beta " + "; ".join(peers) + ". RZ / 3-D - 1 "
+          "only where both ran the same cppr; the campaign's own ladder error is in the table above.")
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("campaign_nc")
     ap.add_argument("--rz", nargs="*", default=[], help="RZ run folders of the same scene")
+    ap.add_argument("--three-d", nargs="*", default=[], help="further 3-D run folders of the 90-degree scene "
+                    "(e.g. a finer level than the campaign's)")
+    ap.add_argument("--peer", default=str(Path(__file__).resolve().parent.parent / "campaigns" / "reference"
+                                          / "raducan2019_isale_beta.csv"),
+                    help="iSALE-2D's betas (alpha0, cohesion, beta)")
     a = ap.parse_args()
     ds = xr.load_dataset(a.campaign_nc, decode_times=False)
     table(ds)
     trend(ds)
     origin(ds, Path(a.campaign_nc).parent)
-    if a.rz:
-        against_rz(ds, a.rz)
+    if a.rz or a.three_d:
+        against_rz(ds, a.rz, a.three_d, a.peer)
 
 
 if __name__ == "__main__":
