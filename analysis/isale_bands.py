@@ -10,7 +10,7 @@ iSALE's (docs/resolution.md section 9); --radii gives other band edges (m, ascen
 
 TABLE.csv is one table of the GitHub repository sr516/iSALE_ejecta_data (e.g. Porosity/Yd1e3/Yd1e5-10.csv, the
 100 kPa, alpha_0 = 1.1 case; columns x, m, v_x, v_y, described in analysis/isale_reference.py).  Each RUN_DIR is an
-`impactflow run` output folder of an RZ scene; its ejecta.nc crossings up to --until (s) are used, with the launch
+`impactflow run` output folder of an RZ scene or of a 90-degree 3-D one; its ejecta.nc crossings up to --until (s) are used, with the launch
 radius taken as iSALE's is: the crossing radius projected back --height (m, the detection plane's height) along the
 crossing velocity.  Tracers and crossings slower than 0.1 m/s are left out, as in the study.
 """
@@ -19,7 +19,7 @@ import argparse
 import numpy as np
 import xarray as xr
 
-from impactflow.diagnostics.ejecta_analysis import launch_radius
+from impactflow.diagnostics.ejecta_analysis import launch_radius, radial_components
 
 BANDS = ((100.0, np.inf), (30.0, 100.0), (10.0, 30.0), (3.0, 10.0), (0.1, 3.0))
 #: launch-radius bands of the near field (m; the impactor's radius is 0.42 m)
@@ -36,7 +36,11 @@ def run(folder, until, height):
     """The same four arrays from a run's ejecta.nc, crossings at t <= until (s)."""
     with xr.open_dataset(f"{folder}/ejecta.nc", decode_times=False) as e:
         k = np.asarray(e["time"].values, float) <= until
-        m, vz, vr, r = (e[name].values[k] for name in ("mass", "v_z", "v_r", "r"))
+        if "r" in e:  # RZ
+            m, vz, vr, r = (e[name].values[k] for name in ("mass", "v_z", "v_r", "r"))
+        else:  # 3-D (a 90-degree impact): the distance from the impact axis and the velocity along it
+            m, vz, x, y, vx, vy = (e[name].values[k] for name in ("mass", "v_z", "x", "y", "v_x", "v_y"))
+            r, vr = radial_components(x, y, vx, vy)
     return m, np.hypot(vz, vr), np.abs(launch_radius(r, height, vr, vz)), vz
 
 
