@@ -32,6 +32,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from impactflow.diagnostics.ejecta_analysis import share_by_bins
 from impactflow.diagnostics.scaling import SCALING_CLASSES
 
 CLASSES = ("rock", "sand_fly_ash", "perlite_sand")
@@ -139,9 +140,10 @@ def origin(ds, folder):
             with xr.open_dataset(Path(folder) / "jobs" / str(pt["job_id"].values) / "summary.nc",
                                  decode_times=False) as su:
                 p_n = float(su.attrs["projectile_mass"]) * float(su.attrs["impact_speed"]) * math.sin(math.radians(th))
-            part = mass * v_z / p_n
             target = mat == 0
-            bands = [float(np.sum(part[target & (speed >= lo) & (speed < hi)])) for lo, hi in BANDS]
+            edges = [BANDS[0][0]] + [hi for _, hi in BANDS]
+            bands = [float(b) for b in share_by_bins(speed[target], mass[target], v_z[target], p_n,
+                                                     edges)["beta_minus_one"]]
             if th == 90.0:
                 slow90 = bands[0]
             rows.append((th, c, float(pt["beta"]) - 1.0, float(pt["beta_projectile_ejecta"]), bands))
