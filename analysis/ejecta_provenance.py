@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from impactflow.diagnostics.ejecta_analysis import launch_radius, radial_components
+from impactflow.diagnostics.ejecta_analysis import crossing_radial, launch_radius
 
 BANDS = ((100.0, np.inf), (30.0, 100.0), (10.0, 30.0), (3.0, 10.0), (0.1, 3.0))
 
@@ -41,10 +41,8 @@ def provenance(folder, height):
     with xr.open_dataset(folder / "ejecta.nc", decode_times=False) as e:
         ej = e["is_ejecta"].values == 1
         pid, m, vz, sp, t = (e[k].values[ej] for k in ("particle", "mass", "v_z", "speed", "time"))
-        if "r" in e:
-            r, vr = e["r"].values[ej], e["v_r"].values[ej]
-        else:
-            r, vr = radial_components(*(e[k].values[ej] for k in ("x", "y", "v_x", "v_y")))
+        _, r, vr = crossing_radial(e)
+        r, vr = r[ej], vr[ej]
     r0, depth0 = r_init[pid], -z_init[pid]
     launch = np.abs(launch_radius(r, height, vr, vz))
     rows = []

@@ -19,7 +19,7 @@ import argparse
 import numpy as np
 import xarray as xr
 
-from impactflow.diagnostics.ejecta_analysis import launch_radius, radial_components
+from impactflow.diagnostics.ejecta_analysis import crossing_radial, launch_radius
 
 BANDS = ((100.0, np.inf), (30.0, 100.0), (10.0, 30.0), (3.0, 10.0), (0.1, 3.0))
 #: launch-radius bands of the near field (m; the impactor's radius is 0.42 m)
@@ -36,11 +36,9 @@ def run(folder, until, height):
     """The same four arrays from a run's ejecta.nc, crossings at t <= until (s)."""
     with xr.open_dataset(f"{folder}/ejecta.nc", decode_times=False) as e:
         k = np.asarray(e["time"].values, float) <= until
-        if "r" in e:  # RZ
-            m, vz, vr, r = (e[name].values[k] for name in ("mass", "v_z", "v_r", "r"))
-        else:  # 3-D (a 90-degree impact): the distance from the impact axis and the velocity along it
-            m, vz, x, y, vx, vy = (e[name].values[k] for name in ("mass", "v_z", "x", "y", "v_x", "v_y"))
-            r, vr = radial_components(x, y, vx, vy)
+        m, vz = e["mass"].values[k], e["v_z"].values[k]
+        _, r, vr = crossing_radial(e)  # RZ, or 3-D at 90 degrees: the distance from the impact axis
+        r, vr = r[k], vr[k]
     return m, np.hypot(vz, vr), np.abs(launch_radius(r, height, vr, vz)), vz
 
 

@@ -61,9 +61,7 @@ def main(argv):
     n = len(h)
     _, side, ncell = nb._cell_grid(x, h, box)
     dense = nb._is_dense(ncell, n)
-    big = nb.SUPPORT * h > nb.COARSE_REACH_CELLS * side.min()
-    rows = (2.0 * np.ceil(nb.SUPPORT * h / side.min()) + 1.0) ** 2
-    rows_big, rows_small = float(rows[big].sum()), float(rows[~big].sum())
+    big, rows_big, rows_small = nb.reach_rows(h, float(side.min()))
     choice = "two grids" if big.any() and nb.use_second_grid(rows_big, rows_small, dense) else "one grid"
     one, two = _best_of_3(x, h, box, False), _best_of_3(x, h, box, True)
     print(f"{scene_file} {' '.join(sets)}: {n} particles, {int(np.prod(ncell))} cells "

@@ -154,11 +154,10 @@ def origin(ds, folder):
 
 
 def _run_figures(run):
-    """(alpha_0, cppr, beta, ejecta kg, time reached s, wall s, cohesion Pa) of one `impactflow run` folder."""
+    """(alpha_0, cppr, final beta, target cohesion Pa) of one `impactflow run` folder."""
     with xr.open_dataset(Path(run) / "summary.nc", decode_times=False) as s:
         scene = json.loads(str(s.attrs["scene"]))
         return (float(scene["target"]["alpha0"]), float(s.attrs["projectile_cppr"]), float(s["beta"][-1]),
-                float(s["ejecta_mass"][-1]), float(s["time"][-1]), float(s.attrs["wall_time_s"]),
                 float(scene["target"].get("cohesion", float("nan"))))
 
 
@@ -194,7 +193,7 @@ def against_rz(ds, rz_runs, three_d_runs=(), peer_csv=None):
                 ladders.setdefault(float(a0), {}).setdefault(float(c), {})["3d"] = float(pt["beta"])
     for kind, runs in (("3d", three_d_runs), ("rz", rz_runs)):
         for run in runs:
-            a0, c, beta, _, _, _, coh = _run_figures(run)
+            a0, c, beta, coh = _run_figures(run)
             ladders.setdefault(a0, {}).setdefault(c, {})[kind] = beta
             cohesion = coh if np.isfinite(coh) else cohesion
     print(f"(target cohesion {cohesion:g} Pa; iSALE-2D's beta from {peer_csv})\n")

@@ -251,6 +251,16 @@ def _height(ds):
     raise KeyError("ejecta_height: give the detection plane's height (m) as a key or attribute")
 
 
+def crossing_radial(ds):
+    """('rz' or '3d', radius m, v_radial m/s) of every crossing row of `ds` (ejecta.nc or a mapping of its arrays):
+    r and v_r in RZ; from x, y, v_x, v_y in 3-D (`radial_components`).  KeyError with neither."""
+    if _has(ds, "r", "v_r"):
+        return "rz", _field(ds, "r"), _field(ds, "v_r")
+    if _has(ds, "x", "y", "v_x", "v_y"):
+        return ("3d",) + radial_components(_field(ds, "x"), _field(ds, "y"), _field(ds, "v_x"), _field(ds, "v_y"))
+    raise KeyError("the crossings need r, v_r (RZ) or x, y, v_x, v_y (3-D)")
+
+
 def analyse_crossings(ds_like, projectile_mass, impact_speed, impact_angle_deg=90.0, gravity=0.0, crater_radius=None,
                       fraction=(0.05, 0.5)):
     """The analysis of one run's crossings (the ``ejecta.nc`` names), restricted to the ejecta rows (is_ejecta == 1).
@@ -269,14 +279,7 @@ def analyse_crossings(ds_like, projectile_mass, impact_speed, impact_angle_deg=9
     """
     ds = ds_like
     height = _height(ds)
-    if _has(ds, "r", "v_r"):
-        geometry = "rz"
-        radius, v_radial = _field(ds, "r"), _field(ds, "v_r")
-    elif _has(ds, "x", "y", "v_x", "v_y"):
-        geometry = "3d"
-        radius, v_radial = radial_components(_field(ds, "x"), _field(ds, "y"), _field(ds, "v_x"), _field(ds, "v_y"))
-    else:
-        raise KeyError("the crossings need r, v_r (RZ) or x, y, v_x, v_y (3-D)")
+    geometry, radius, v_radial = crossing_radial(ds)
     mass, v_z = _field(ds, "mass"), _field(ds, "v_z")
     if "speed" in ds:
         speed = _field(ds, "speed")

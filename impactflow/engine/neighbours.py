@@ -467,6 +467,15 @@ def _is_dense(ncell, n):
     return int(ncell[0] * ncell[1] * ncell[2]) <= max(DENSE_CELLS_PER_PARTICLE * n, DENSE_CELLS_ALWAYS)
 
 
+def reach_rows(h, side):
+    """The large-reach particles of a grid of cell side `side` (m): (mask of those whose reach SUPPORT h spans more
+    than COARSE_REACH_CELLS cells, their rows of the grid scanned, the other particles' rows), a particle scanning
+    (2 ceil(SUPPORT h / side) + 1)^2 rows."""
+    big = SUPPORT * h > COARSE_REACH_CELLS * side
+    rows = (2.0 * np.ceil(SUPPORT * h / side) + 1.0) ** 2
+    return big, float(rows[big].sum()), float(rows[~big].sum())
+
+
 def use_second_grid(rows_big, rows_small, dense):
     """Whether the large-reach particles scan a second, coarser grid: their rows of the median grid (rows_big)
     outnumber the others' (rows_small) more than COARSE_ROW_RATIO times, or COARSE_ROW_RATIO_SPARSE times where the
@@ -546,12 +555,10 @@ class NeighbourSearch:
         level = self.level
         coarse = None
         if dim == 3:
-            np.greater(SUPPORT * h, COARSE_REACH_CELLS * float(side.min()), out=level, casting="unsafe")
-            big = level.view(np.bool_)
-            # only where their rows of the median grid outnumber the others' COARSE_ROW_RATIO times
-            rows = (2.0 * np.ceil(SUPPORT * h / float(side.min())) + 1.0) ** 2
-            if big.any() and not use_second_grid(float(rows[big].sum()), float(rows[~big].sum()),
-                                                 _is_dense(ncell, n)):
+            big, rows_big, rows_small = reach_rows(h, float(side.min()))
+            level[:] = big
+            # only where their rows of the median grid outnumber the others' enough (use_second_grid)
+            if big.any() and not use_second_grid(rows_big, rows_small, _is_dense(ncell, n)):
                 level[:] = 0
             if level.any():
                 self._ensure_coarse(n)
