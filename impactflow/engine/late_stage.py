@@ -42,21 +42,35 @@ MIN_STAGE_RATIO = 2.0
 
 
 @njit(cache=True, parallel=True)
-def soft_reference_density(mat, c2, rho, alpha, P, D13, rho_ref):
+def soft_reference_density(mat, c2, rho, alpha, P, D13, rho_zero, tension_rho_min, rho_ref):
     """rho_ref (kg/m^3) per particle such that the linear EOS c2[mat] = c^2 (m^2/s^2) gives the present
     pressure P (Pa): rho_ref = rho_s - alpha P_raw / c^2 with rho_s = alpha rho the matrix density and
-    P_raw = P / (1 - D^3) where damage relieved tension (engine.stepping.update_eos); a particle whose
-    tension was cut (P = 0 below the tension density) gets rho_ref = rho_s and stays at zero pressure."""
+    P_raw = P / (1 - D^3) where damage relieved tension (engine.stepping.update_eos).
+
+    A particle whose pressure is zero because its tension was cut (matrix density below
+    ``tension_rho_min`` of its material) or fully relieved (D = 1) gets rho_ref = max(rho_s, rho_zero):
+    its material's zero-pressure matrix density (kg/m^3, the EOS's rho0), as under the real EOS.  Any
+    rho_ref >= rho_s keeps its pressure at zero now; rho_s itself would make the expanded debris stiff
+    from its present, far-expanded state on: a particle at 10 kg/m^3 recompressed to 25 kg/m^3 would
+    push with c^2 x 15 kg/m^3 (2.5 MPa at c = 410 m/s) where the real EOS gives zero, and such
+    particles, re-entering the crater's flow, gained 1e-2 of the impact energy in the switch-and-Balsara
+    3-D runs (docs/resolution.md section 13)."""
     n = rho.shape[0]
     for i in prange(n):
         k = mat[i]
         a = 1.0 if alpha is None else alpha[i]
         rho_s = a * rho[i]
         p = P[i]
-        if D13 is not None and p < 0.0:
+        relieved = False
+        if D13 is not None:
             d = D13[i] * D13[i] * D13[i]
-            p = p / (1.0 - d) if d < 1.0 else 0.0
-        rho_ref[i] = rho_s - a * p / c2[k]
+            if p < 0.0:
+                p = p / (1.0 - d) if d < 1.0 else 0.0
+            relieved = d >= 1.0
+        if p == 0.0 and (rho_s < tension_rho_min[k] or relieved):
+            rho_ref[i] = max(rho_s, rho_zero[k])
+        else:
+            rho_ref[i] = rho_s - a * p / c2[k]
 
 
 def stress_speed(P, S, rho):

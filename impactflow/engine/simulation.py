@@ -41,7 +41,7 @@ from .neighbours import NeighbourSearch, VerletReference
 from .particles import EVOLVED, Particles
 from .porous import PorosityTable, distention_rates, project_distention
 from .rates import gradient_correction, pair_physics, pair_rates, summation_density
-from .solid import artificial_stress, momentum_stress_scale, solid_project, solid_rates
+from .solid import STRENGTH_DENSITY_LIMIT, artificial_stress, momentum_stress_scale, solid_project, solid_rates
 from .viscosity import balsara_factors, switch_floor, switch_rates
 
 #: largest sigma_max dt of the absorbing layer's explicit drag (engine.boundary)
@@ -165,6 +165,8 @@ class MaterialTable:
         self.eos_params = np.zeros((nm, eos_mod.N_EOS_PARAMS))
         # below this (matrix) density a material carries no tension (kg/m^3; engine.stepping.update_eos)
         self.tension_rho_min = np.full(nm, np.inf)
+        # below this (matrix) density a material carries no deviatoric stress (kg/m^3; engine.solid.came_apart)
+        self.strength_rho_min = np.zeros(nm)
         self.mu = np.zeros(nm)
         self.K = np.zeros(nm)
         self.Y0 = np.zeros(nm)
@@ -198,6 +200,8 @@ class MaterialTable:
                         and not getattr(mat, "has_fracture", False))
             if getattr(mat, "has_strength", False) and not granular:
                 self.tension_rho_min[k] = stepping.TENSION_DENSITY_LIMIT * mat.rho0
+            if getattr(mat, "has_strength", False):
+                self.strength_rho_min[k] = STRENGTH_DENSITY_LIMIT * mat.rho0
 
 
 @dataclass
@@ -609,7 +613,7 @@ class Simulation:
                         self.mt.yield_rows, p.e, p.rho, p.h, self.P, p.S,
                         self.gradv, r["S"], self.f_porous, p.D13, p.n_active, p.flaw_start,
                         p.flaw_eps, r.get("D13"), p.alpha, r.get("alpha"), alpha_0,
-                        ph.courant, self.dt_min, self.dt_crit)
+                        ph.courant, self.dt_min, self.dt_crit, self.mt.strength_rho_min)
             if self.damage_frozen and "D13" in r:  # the late stage: no new damage (engine.late_stage)
                 r["D13"][:] = 0.0
         phase["particle_kernels"] += time.perf_counter() - t2
@@ -891,7 +895,7 @@ class Simulation:
         if self.ph.strength:
             solid_project(p.mat, self.mt.Y0, self.mt.e_melt, self.mt.strength_kind, self.mt.yield_rows, self.P,
                           p.e, p.S, p.D13, p.n_active, p.flaw_start,
-                          p.alpha, self.pt.alpha_0 if self.porous else None)
+                          p.alpha, self.pt.alpha_0 if self.porous else None, p.rho, self.mt.strength_rho_min)
         self.stats.phase_s["particle_kernels"] += time.perf_counter() - t_k
 
     def run(self, t_end, callback=None, every=None, on_step=None):
@@ -980,7 +984,8 @@ class Simulation:
         if rho_ref is None:
             rho_ref = np.empty(p.n)
             c2 = np.full(len(mt.materials), float(sound_speed) ** 2)
-            late_stage.soft_reference_density(p.mat, c2, p.rho, p.alpha, self.P, p.D13, rho_ref)
+            late_stage.soft_reference_density(p.mat, c2, p.rho, p.alpha, self.P, p.D13,
+                                              np.ascontiguousarray(mt.eos_params[:, 0]), mt.tension_rho_min, rho_ref)
         # the absorbing layer's wave speed scales as sqrt(K) (the Poisson ratio is kept)
         k_layer = int(p.mat[int(np.argmax(self.damping))]) if self.damping is not None else 0
         wave_ratio = (math.sqrt(float(K_new[k_layer] / K_old[k_layer])) if mt.K[k_layer] > 0.0
@@ -1111,7 +1116,8 @@ class Simulation:
             late_stage.soft_reference_density(np.ascontiguousarray(p.mat[rep]), c2, np.ascontiguousarray(p.rho[rep]),
                                               None if p.alpha is None else np.ascontiguousarray(p.alpha[rep]),
                                               np.ascontiguousarray(P_mean),
-                                              None if p.D13 is None else np.ascontiguousarray(p.D13[rep]), rr)
+                                              None if p.D13 is None else np.ascontiguousarray(p.D13[rep]),
+                                              np.ascontiguousarray(self.mt.eos_params[:, 0]), self.mt.tension_rho_min, rr)
             self.rho_ref[rep] = rr
         self._keep_only(keep)
         self._have_rates = False

@@ -29,7 +29,7 @@ from numba import njit, prange
 from ..physics import fracture, porosity, strength
 from ..physics.strength import STRENGTH_COLLINS
 from .porous import cap_total_damage
-from .stepping import CRIT_DAMAGE, CRIT_STRESS, limit_dt
+from .stepping import CRIT_DAMAGE, CRIT_STRESS, TENSION_DENSITY_LIMIT, limit_dt
 
 # X_min of the state-variable dt criteria (Benz & Asphaug 1995): the yield
 # stress for S (S may change by about C Y per step: with X_min = 1e-2 Y the
@@ -38,6 +38,10 @@ from .stepping import CRIT_DAMAGE, CRIT_STRESS, limit_dt
 # von Mises particles carry no stress and do not limit the step through S; fully damaged
 # Collins rock keeps its frictional strength Y_d and does.
 STRESS_FLOOR_FRACTION = 1.0
+
+#: a solid whose matrix density has fallen below this fraction of rho0 has come apart: no deviatoric stress
+#: (`came_apart`), as no tension below the same fraction (engine.stepping.TENSION_DENSITY_LIMIT)
+STRENGTH_DENSITY_LIMIT = TENSION_DENSITY_LIMIT
 # particles on the yield surface (sqrt(3 J2) >= this fraction of Y) limit the step by the part of
 # dS the radial return keeps (`strength.plastic_stress_rate_norm`: dS less its outward part along
 # S), not by |dS|: the return bounds the outward part anyway, and the full |dS| of the fast, hot,
@@ -146,10 +150,23 @@ def artificial_stress(P, S, scale, rho, eps, out):
                     out[i, a, b] = s
 
 
+@njit(cache=True, inline="always")
+def came_apart(rho, alpha, i, rho_min):
+    """True where particle i's matrix density alpha rho (kg/m^3) is below rho_min, its material's
+    `STRENGTH_DENSITY_LIMIT` x rho0: a solid expanded that far has come apart and carries no deviatoric
+    stress, as it carries no tension (engine.stepping.TENSION_DENSITY_LIMIT, the same density).  Without
+    this, debris dispersed to the density floor (10 kg/m^3, at 0.4 % of rho0) kept its 10 kPa cohesion
+    as S, and S/rho^2 in the momentum equation, 6e4 times a dense neighbour's, made its acceleration
+    flip from step to step: ten such particles carried 97 % of the integrator's energy error in the
+    3-D switch-and-Balsara runs (docs/resolution.md section 13)."""
+    a = 1.0 if alpha is None else alpha[i]
+    return a * rho[i] < rho_min
+
+
 @njit(cache=True, parallel=True)
 def solid_rates(mat, mu, K, Y0, e_melt, strength_kind, yield_rows, e, rho, h, P, S, gradv, dS, f_porous,
                 D13, n_active, flaw_start, flaw_eps, dD13, alpha, dalpha, alpha_0,
-                courant, dt_min, dt_crit):
+                courant, dt_min, dt_crit, strength_rho_min):
     """Strength and fracture rates of every particle.
 
     gradv (N,d,d) 1/s is the velocity gradient of `rates.pair_rates`.
@@ -164,11 +181,19 @@ def solid_rates(mat, mu, K, Y0, e_melt, strength_kind, yield_rows, e, rho, h, P,
     rate of corrected eq 3.16; lowers dt_min/dt_crit by the stress and
     damage criteria (the damage criterion sees the tensile rate only: the
     compaction rate diverges as D -> 0 and is bounded by the distention
-    criterion and the damage cap instead).
+    criterion and the damage cap instead).  A particle that has come apart (matrix density below
+    ``strength_rho_min`` of its material, kg/m^3: `came_apart`) gets dS = 0.
     """
     n, d, _ = S.shape
     for i in prange(n):
         k = mat[i]
+        if came_apart(rho, alpha, i, strength_rho_min[k]):
+            for a in range(d):
+                for b in range(d):
+                    dS[i, a, b] = 0.0
+            if D13 is not None:
+                dD13[i] = 0.0
+            continue
         strength.deviatoric_stress_rate_from_gradient(S[i], gradv[i], mu[k], dS[i])
         if f_porous is not None:
             fi = f_porous[i]
@@ -215,17 +240,22 @@ def solid_rates(mat, mu, K, Y0, e_melt, strength_kind, yield_rows, e, rho, h, P,
 
 
 @njit(cache=True, parallel=True)
-def solid_project(mat, Y0, e_melt, strength_kind, yield_rows, P, e, S, D13, n_active, flaw_start, alpha, alpha_0):
+def solid_project(mat, Y0, e_melt, strength_kind, yield_rows, P, e, S, D13, n_active, flaw_start, alpha, alpha_0,
+                  rho, strength_rho_min):
     """After an update: S radially returned onto the yield surface (`material_yield`: von Mises
     with Y = Y0 (1 - e/e_melt), or Collins at the matrix pressure of the last rate evaluation, P
-    [Pa] bulk, and the damage before this projection); D^(1/3) capped by (n_act/n_i)^(1/3) and
-    1, or, with porosity (alpha given), by `porous.cap_total_damage`."""
+    [Pa] bulk, and the damage before this projection), S = 0 where the particle has come apart
+    (`came_apart`); D^(1/3) capped by (n_act/n_i)^(1/3) and 1, or, with porosity (alpha given),
+    by `porous.cap_total_damage`."""
     n = S.shape[0]
     for i in prange(n):
         k = mat[i]
         D_i = 0.0 if D13 is None else D13[i] * D13[i] * D13[i]
         P_m = P[i] if alpha is None else alpha[i] * P[i]
-        Y = material_yield(strength_kind[k], Y0[k], yield_rows[k], e_melt[k], e[i], P_m, D_i)
+        if came_apart(rho, alpha, i, strength_rho_min[k]):
+            Y = 0.0
+        else:
+            Y = material_yield(strength_kind[k], Y0[k], yield_rows[k], e_melt[k], e[i], P_m, D_i)
         strength.radial_return(S[i], Y)
         if D13 is not None:
             if alpha is not None:

@@ -24,10 +24,60 @@ def test_reference_density_matches_the_present_pressure_hand_values():
     P = np.array([1.0e5, -1.0e5, 0.0, 4.0e6])
     D13 = np.array([0.0, 0.5, 0.0, 0.0])
     out = np.empty(4)
-    late_stage.soft_reference_density(mat, c2, rho, alpha, P, D13, out)
+    late_stage.soft_reference_density(mat, c2, rho, alpha, P, D13, np.array([2650.0, 2700.0]),
+                                      np.array([2120.0, 2160.0]), out)
     assert out[0] == pytest.approx(2600.0 - 1.3 * 1.0e5 / 1.0e4, rel=1e-14)          # 2587
     assert out[1] == pytest.approx(2600.0 + 1.3 * (1.0e5 / 0.875) / 1.0e4, rel=1e-14)  # 2614.857...
     assert out[2] == 2700.0 and out[3] == pytest.approx(2700.0 - 100.0, rel=1e-14)
+
+
+def test_cut_or_relieved_particles_keep_their_materials_zero_pressure_density_hand_values():
+    """A particle at zero pressure because its tension was cut (matrix density below the material's
+    tension_rho_min) or fully relieved (D = 1) gets rho_ref = max(rho_s, rho0), not rho_s; an uncut
+    particle at zero pressure keeps rho_ref = rho_s."""
+    mat = np.array([0, 0, 0, 0, 1], np.int64)
+    c2 = np.array([1.0e4, 1.0e4])
+    rho = np.array([10.0, 2000.0, 2500.0, 2800.0, 500.0])
+    alpha = np.array([1.0, 1.0, 1.0, 1.0, 2.0])
+    P = np.array([0.0, 0.0, 0.0, 0.0, 0.0])
+    D13 = np.array([0.5, 1.0, 0.5, 1.0, 0.0])
+    out = np.empty(5)
+    late_stage.soft_reference_density(mat, c2, rho, alpha, P, D13, np.array([2650.0, 2700.0]),
+                                      np.array([2120.0, 2160.0]), out)
+    assert out[0] == 2650.0   # cut: 10 < 0.8 x 2650
+    assert out[1] == 2650.0   # relieved (D = 1) below rho0
+    assert out[2] == 2500.0   # zero pressure, neither cut nor relieved: the present density
+    assert out[3] == 2800.0   # relieved above rho0: max(rho_s, rho0) = rho_s
+    assert out[4] == 2700.0   # porous: rho_s = alpha rho = 1000 < 0.8 x 2700, cut
+
+
+def test_recompressed_debris_stays_at_zero_pressure_as_under_the_real_eos():
+    """The switch's continuity is not enough: debris expanded to 1 % of its density must not push when
+    recompressed.  Against the real (Tillotson) EOS of the same material: along a recompression from the
+    expanded state to rho0 the soft EOS is never positive where the real EOS is not, and zero wherever the
+    real pressure is cut.  (With rho_ref = rho_s, the rule before, it pushed from the first kg/m^3 on.)"""
+    from impactflow.engine.stepping import TENSION_DENSITY_LIMIT, update_eos
+    from impactflow.materials import library
+    from impactflow.physics.eos import EOS_MURNAGHAN, pack
+    mat_obj = library.get("basalt_rubble")
+    kind, row = pack(mat_obj)
+    rho0 = row[0]
+    cut = np.array([TENSION_DENSITY_LIMIT * rho0])
+    c = 400.0
+    rho_ref = np.empty(1)
+    late_stage.soft_reference_density(np.zeros(1, np.int64), np.array([c * c]), np.array([0.01 * rho0]), None,
+                                      np.zeros(1), None, np.array([rho0]), cut, rho_ref)
+    path = np.linspace(0.01, 1.0, 100) * rho0
+    n = path.size
+    mat = np.zeros(n, np.int64)
+    P_real, P_soft, cs = np.empty(n), np.empty(n), np.empty(n)
+    update_eos(mat, np.array([kind]), row[None, :], cut, path, np.zeros(n), None, None, P_real, cs)
+    soft_row = np.zeros_like(row)[None, :]
+    soft_row[0, :3] = [rho0, rho0 * c * c, 1.0]
+    update_eos(mat, np.array([EOS_MURNAGHAN]), soft_row, cut, path, np.zeros(n), None, None, P_soft, cs,
+               np.full(n, rho_ref[0]))
+    assert np.all(P_soft[P_real <= 0.0] <= 0.0)
+    assert np.all(P_soft[P_real == 0.0] == 0.0)
 
 
 def test_the_engine_eos_with_reference_densities_gives_back_the_pressure():
