@@ -38,10 +38,6 @@ from .stepping import CRIT_DAMAGE, CRIT_STRESS, TENSION_DENSITY_LIMIT, limit_dt
 # von Mises particles carry no stress and do not limit the step through S; fully damaged
 # Collins rock keeps its frictional strength Y_d and does.
 STRESS_FLOOR_FRACTION = 1.0
-
-#: a solid whose matrix density has fallen below this fraction of rho0 has come apart: no deviatoric stress
-#: (`came_apart`), as no tension below the same fraction (engine.stepping.TENSION_DENSITY_LIMIT)
-STRENGTH_DENSITY_LIMIT = TENSION_DENSITY_LIMIT
 # particles on the yield surface (sqrt(3 J2) >= this fraction of Y) limit the step by the part of
 # dS the radial return keeps (`strength.plastic_stress_rate_norm`: dS less its outward part along
 # S), not by |dS|: the return bounds the outward part anyway, and the full |dS| of the fast, hot,
@@ -57,6 +53,10 @@ DAMAGE_FLOOR = 0.1
 # 2026-12-17 it entered as Y: every Collins material was sqrt(3) too weak in shear against the
 # codes its parameters come from.
 COLLINS_TO_VON_MISES = math.sqrt(3.0)
+
+#: a solid whose matrix density has fallen below this fraction of rho0 has come apart: no deviatoric stress
+#: (`came_apart`), as no tension below the same fraction (engine.stepping.TENSION_DENSITY_LIMIT)
+STRENGTH_DENSITY_LIMIT = TENSION_DENSITY_LIMIT
 
 
 @njit(cache=True, inline="always")
