@@ -31,7 +31,7 @@ fine_radius = 4.0
 grading_ratio = 1.2
 [run]
 dimension = "rz"
-end_time = 0.004
+end_time = 0.005  # 0.004 s took only two out once debris below 0.8 rho0 carried no stress (session 14)
 output_every = 0.00025
 escape_velocity = 0.2
 ejecta_height = 0.15
