@@ -30,15 +30,6 @@ def _meta(restart):
         return json.loads(str(z["meta"]))
 
 
-def _energy(outdir):
-    """(time s, total energy J with what left the computation: the conservation totals) at a restart file."""
-    with np.load(outdir / "restart.npz", allow_pickle=False) as z:
-        meta = json.loads(str(z["meta"]))
-        m, v, e = z["p_m"], z["p_v"], z["p_e"]
-        total = float((m * (0.5 * (v * v).sum(axis=1) + e)).sum())
-    return meta["time"], total + meta["absorbed_energy"] - meta["external_work"] + meta["removed_energy"]
-
-
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("run", type=Path)
@@ -54,19 +45,24 @@ def main(argv=None):
     if work.exists():
         raise SystemExit(f"{work} exists: choose another --work")
     shutil.copytree(a.run, work)
-    scene = _meta(work / "restart.npz")["scene"]
-    t0, e0 = _energy(work)
+    meta = _meta(work / "restart.npz")
+    scene, t0 = meta["scene"], meta["time"]
     if not a.until > t0:
         raise SystemExit(f"--until {a.until:g} s is not after the run's last output ({t0:g} s)")
     scene["run"]["end_time"] = a.until
 
-    state = {"steps": 0, "err": np.zeros(0), "skipped": 0}
+    # the run's own conservation totals (Simulation.totals_with_absorbed: what left the computation included)
+    # before the first step and after the last
+    state = {"steps": 0, "err": np.zeros(0), "skipped": 0, "e0": None, "e1": None, "t1": t0}
     step = simulation.Simulation.step
 
     def counted_step(sim, dt_max=np.inf):
         # the rates the predictor will use (a_{n-1}), for the particles present now (removals happen between steps)
         prev = sim.rates["v"].copy() if sim._have_rates else None
+        if state["e0"] is None:
+            state["e0"] = sim.totals_with_absorbed()[2]
         rec = step(sim, dt_max)
+        state["e1"], state["t1"] = sim.totals_with_absorbed()[2], sim.time
         a_n = sim.rates["v"]
         ids = sim.p.extra["id"]
         if prev is not None and prev.shape == a_n.shape:
@@ -84,7 +80,7 @@ def main(argv=None):
         run_scene(scene, work, restart=True, echo=lambda line, live=False: None)
     finally:
         simulation.Simulation.step = step
-    t1, e1 = _energy(work)
+    t1, e0, e1 = state["t1"], state["e0"], state["e1"]
 
     vals = state["err"]
     ids = np.arange(vals.size)
@@ -92,7 +88,7 @@ def main(argv=None):
     total = float(vals.sum())
     print(f"# {a.run}: {t0:g} -> {t1:g} s, {state['steps']} steps, {state['skipped']} of them without the "
           f"last rates (not counted) (copy in {work})")
-    print(f"energy change of the run {e1 - e0:.4g} J; the integrator's sum of err_i {total:.4g} J")
+    print(f"energy change of the run {(e1 - e0) if state['steps'] else 0.0:.4g} J; the integrator's sum of err_i {total:.4g} J")
     for n in (10, 50, 200):
         share = f" ({100 * vals[order[:n]].sum() / total:.3g} %)" if total else ""
         print(f"  the {n} largest particles: {vals[order[:n]].sum():.4g} J{share}")

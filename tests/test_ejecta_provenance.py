@@ -1,19 +1,13 @@
 """analysis/ejecta_provenance.py by hand: the crossed particles' initial positions per speed band, 3-D and RZ."""
-import importlib.util
-from pathlib import Path
-
 import numpy as np
 import pytest
 import xarray as xr
 
-ROOT = Path(__file__).resolve().parent.parent
+from .helpers import load_analysis
 
 
 def _module():
-    spec = importlib.util.spec_from_file_location("ejecta_provenance", ROOT / "analysis" / "ejecta_provenance.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_analysis("ejecta_provenance")
 
 
 def _folder(tmp_path, geometry):

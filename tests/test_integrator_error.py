@@ -2,49 +2,24 @@
 checked against the energy change a run reports over the same window (a tiny 2-D impact, strength and fracture
 on), and it leaves the run it reads untouched."""
 import hashlib
-import importlib.util
 import re
-from pathlib import Path
 
 from impactflow.run import run_scene
 from impactflow.scene import load_scene
 
-ROOT = Path(__file__).resolve().parent.parent
-TINY = """
-[target]
-shape = "half-sphere"
-radius = 1.0
-material = "basalt"
-[projectile]
-material = "aluminium"
-radius = 0.1
-velocity = 2000.0
-angle = 90.0
-impact_point = [0.0]
-[resolution]
-spacing = 0.1
-[run]
-dimension = 2
-end_time = 5.0e-5
-output_every = 2.5e-5
-escape_velocity = 5.0
-"""
+from .helpers import TINY_2D, load_analysis
 
-
-def _module():
-    spec = importlib.util.spec_from_file_location("integrator_error", ROOT / "analysis" / "integrator_error.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+#: the helper's tiny 2-D impact, vertical, two outputs to 50 microseconds (the script then continues it to 150)
+OVERRIDES = ["projectile.angle=90.0", "run.end_time=5.0e-5"]
 
 
 def test_predicted_error_is_the_runs_energy_change(tmp_path, capsys):
     scene_file = tmp_path / "tiny.toml"
-    scene_file.write_text(TINY)
+    scene_file.write_text(TINY_2D)
     run = tmp_path / "run"
-    run_scene(load_scene(scene_file), run)
+    run_scene(load_scene(scene_file, OVERRIDES), run)
     before = hashlib.sha256((run / "restart.npz").read_bytes()).hexdigest()
-    _module().main([str(run), "--until", "1.5e-4", "--work", str(tmp_path / "work" / "run"), "--top", "3"])
+    load_analysis("integrator_error").main([str(run), "--until", "1.5e-4", "--work", str(tmp_path / "work" / "run"), "--top", "3"])
     out = capsys.readouterr().out
     print(out)
     change, predicted = map(float, re.search(r"energy change of the run (\S+) J; the integrator's sum of err_i (\S+) J",

@@ -11,25 +11,9 @@ from impactflow.cli import main
 from impactflow.run import WALL_VARIABLES, RunError, run_scene
 from impactflow.scene import load_scene
 
-TINY = """
-[target]
-shape = "half-sphere"
-radius = 1.0
-material = "basalt"
-[projectile]
-material = "aluminium"
-radius = 0.1
-velocity = 2000.0
-angle = 60.0
-impact_point = [0.0]
-[resolution]
-spacing = 0.1
-[run]
-dimension = 2
-end_time = 1.0e-4
-output_every = 2.5e-5
-escape_velocity = 5.0
-"""
+from .helpers import TINY_2D
+
+TINY = TINY_2D
 T1, T2 = 5.0e-5, 1.0e-4
 STATE = ("p_x", "p_v", "p_rho", "p_e", "p_h", "p_S", "p_D13", "rate_dv", "dt_min")
 

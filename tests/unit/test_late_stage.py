@@ -78,6 +78,12 @@ def test_recompressed_debris_stays_at_zero_pressure_as_under_the_real_eos():
                np.full(n, rho_ref[0]))
     assert np.all(P_soft[P_real <= 0.0] <= 0.0)
     assert np.all(P_soft[P_real == 0.0] == 0.0)
+    # by hand, without the engine's Tillotson: rho_ref = rho0, so P = c^2 (rho - rho0) between the cut and rho0
+    # (tension, as a cold solid below its reference density) and zero below the cut
+    assert rho_ref[0] == rho0
+    below, between = path < cut[0], (path >= cut[0]) & (path <= rho0)
+    assert np.all(P_soft[below] == 0.0)
+    np.testing.assert_allclose(P_soft[between], c * c * (path[between] - rho0), rtol=1e-12, atol=1e-6)
 
 
 def test_the_engine_eos_with_reference_densities_gives_back_the_pressure():
